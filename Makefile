@@ -1,0 +1,45 @@
+# The two commands of the README: `make demo` (the main job) and `make test` (every check).
+# Both create .venv and install the package (editable, with the native core) when needed.
+
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+PY     := $(BIN)/python
+OUT    ?= out
+RUST_SOURCES := $(shell find env-core py/src -name '*.rs') Cargo.toml env-core/Cargo.toml py/Cargo.toml
+export PATH := $(CURDIR)/$(BIN):$(PATH)
+
+.PHONY: demo test test-rust test-python lint test-slow bench clean
+
+$(BIN)/activate:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q 'maturin>=1.16,<2'
+
+# Install the package with its dev extras; rebuild the native module when Rust changes.
+$(VENV)/.installed: $(BIN)/activate pyproject.toml $(RUST_SOURCES)
+	$(BIN)/pip install -q --no-build-isolation -e '.[dev]'
+	@touch $@
+
+demo: $(VENV)/.installed
+	$(BIN)/waterrunner paper ground --out $(OUT)/ground
+
+test: lint test-rust test-python
+
+lint: $(VENV)/.installed
+	cargo fmt --all --check
+	cargo clippy --workspace --all-targets -- -D warnings
+	$(BIN)/ruff check py tests training benchmarks
+	$(BIN)/ruff format --check py tests training benchmarks
+
+test-rust:
+	cargo test -p env-core
+
+test-python: $(VENV)/.installed
+	$(PY) -m pytest -q -m "not slow"
+
+test-slow: $(VENV)/.installed
+	$(PY) -m pytest -q -m slow
+
+clean:
+	rm -rf $(VENV) target $(OUT) py/waterrunner/_core*.so

@@ -1,0 +1,51 @@
+//! The one error type of env-core. It carries no Python: the bindings map it to exceptions.
+
+use thiserror::Error;
+
+/// Everything that can go wrong when building or running a model.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ModelError {
+    /// A parameter has a value outside its valid range.
+    #[error("invalid parameter `{name}` = {value}: {reason}")]
+    InvalidParam {
+        /// Field name, as in [`crate::params::Params`].
+        name: String,
+        /// The rejected value.
+        value: f64,
+        /// What the value must satisfy.
+        reason: String,
+    },
+    /// A parameter name that [`crate::params::Params`] does not have.
+    #[error("unknown parameter `{0}`")]
+    UnknownParam(String),
+    /// A run option (duration, step, frequency, ...) is invalid.
+    #[error("invalid option `{name}` = {value}: {reason}")]
+    InvalidOption {
+        /// Option name.
+        name: String,
+        /// The rejected value.
+        value: f64,
+        /// What the value must satisfy.
+        reason: String,
+    },
+    /// The linkage cannot be assembled (the loop does not close at some crank angle).
+    #[error("four-bar linkage does not close: {0}")]
+    Linkage(String),
+    /// The state became non-finite: the simulation blew up (step too large, or bad parameters).
+    #[error("simulation diverged at t = {t:.6} s (non-finite {what})")]
+    Diverged {
+        /// Simulated time of the first non-finite state (s).
+        t: f64,
+        /// Which quantity went non-finite.
+        what: String,
+    },
+}
+
+impl ModelError {
+    pub(crate) fn param(name: &str, value: f64, reason: &str) -> Self {
+        Self::InvalidParam { name: name.to_owned(), value, reason: reason.to_owned() }
+    }
+    pub(crate) fn option(name: &str, value: f64, reason: &str) -> Self {
+        Self::InvalidOption { name: name.to_owned(), value, reason: reason.to_owned() }
+    }
+}

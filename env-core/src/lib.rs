@@ -1,0 +1,43 @@
+//! # env-core
+//!
+//! The physics of the basilisk-lizard-inspired *water runner* (Park & Sitti, "Compliant footpad
+//! design analysis for a bio-inspired quadruped amphibious robot"): four-bar legs driven at a
+//! crank speed, pseudo-rigid-body (PRBM) compliant footpads, visco-elastic ground contact with
+//! stick/slip friction.
+//!
+//! Equation numbers in doc comments, written "Eq. N", refer to that paper; section numbers
+//! written "MODEL §N" refer to the project's model decisions (`shared/MODEL.md`), which fix what
+//! the paper leaves open.
+//!
+//! Units are SI everywhere. Frames: x forward (running direction), y up in the planar model.
+//!
+//! ```
+//! use env_core::prelude::*;
+//!
+//! let params = Params { ei: 7.65e-4, ..Params::default() };
+//! let config = PlanarConfig { running_freq_hz: 3.0, duration_s: 1.0, ..PlanarConfig::default() };
+//! let run = PlanarModel::new(params, FrictionMode::Regularized)?.run(&config)?;
+//! assert!(run.summary.mean_speed_m_s > 0.0);
+//! # Ok::<(), env_core::ModelError>(())
+//! ```
+#![warn(missing_docs)]
+
+pub mod contact;
+pub mod error;
+pub mod integrator;
+pub mod linkage;
+pub mod math;
+pub mod pad;
+pub mod params;
+pub mod planar;
+
+pub use error::ModelError;
+
+/// The names most users need, in one import.
+pub mod prelude {
+    pub use crate::contact::FrictionMode;
+    pub use crate::error::ModelError;
+    pub use crate::linkage::{LegKinematics, Linkage};
+    pub use crate::params::Params;
+    pub use crate::planar::{PlanarConfig, PlanarModel, PlanarRun, PlanarSummary};
+}

@@ -1,0 +1,172 @@
+//! The leg: a crank-rocker four-bar whose coupler, extended past the crank pin, carries the
+//! foot joint (MODEL §2, Table I). Closed-form positions and analytic first and second
+//! derivatives in the crank angle (implicit differentiation of the loop-closure equations).
+//!
+//! Leg frame: origin at the crank axis O2, x forward, y up; rocker pivot O4 = (−l1, 0).
+//! Crank pin A = l2 (cos θ2, sin θ2); rocker pin B closes |B − A| = l3, |B − O4| = l4 on the
+//! branch above the ground line; leg axis u = (B − A)/l3; foot joint P = A − l5 u; undeflected
+//! pad direction φ = angle(u) − `pad_mount_angle`.
+
+use crate::error::ModelError;
+use crate::math::{cross, Real, Vec2};
+use crate::params::Params;
+
+/// Geometry of one leg's four-bar (lengths in m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Linkage {
+    l1: Real,
+    l2: Real,
+    l3: Real,
+    l4: Real,
+    l5: Real,
+    pad_mount_angle: Real,
+}
+
+/// Kinematics of one leg at one crank angle θ2 (rad, counter-clockwise from +x).
+///
+/// Primes are derivatives with respect to θ2: `dp` = dP/dθ2, `ddp` = d²P/dθ2². For a crank
+/// turning at dθ2/dt = −ω (clockwise) the time derivatives are Ṗ = −ω P′, P̈ = ω² P″.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegKinematics {
+    /// Crank pin A (m).
+    pub a: Vec2,
+    /// Rocker pin B (m).
+    pub b: Vec2,
+    /// Foot joint P (m), where the compliant pad is attached.
+    pub p: Vec2,
+    /// dP/dθ2 (m/rad).
+    pub dp: Vec2,
+    /// d²P/dθ2² (m/rad²).
+    pub ddp: Vec2,
+    /// Undeflected pad direction φ (rad), joint → tip.
+    pub phi: Real,
+    /// dφ/dθ2.
+    pub dphi: Real,
+    /// d²φ/dθ2².
+    pub ddphi: Real,
+}
+
+impl Linkage {
+    /// The leg of `params` (lengths l1…l5, pad mount angle).
+    pub fn new(params: &Params) -> Self {
+        Self {
+            l1: params.l1,
+            l2: params.l2,
+            l3: params.l3,
+            l4: params.l4,
+            l5: params.l5,
+            pad_mount_angle: params.pad_mount_angle,
+        }
+    }
+
+    /// Rocker pivot O4 (m).
+    pub fn o4(&self) -> Vec2 {
+        Vec2::new(-self.l1, 0.0)
+    }
+
+    /// Kinematics at crank angle `theta2` (rad). Fails only if the loop cannot close, which a
+    /// validated Grashof crank-rocker never does.
+    pub fn eval(&self, theta2: Real) -> Result<LegKinematics, ModelError> {
+        let (s2, c2) = theta2.sin_cos();
+        let a = Vec2::new(self.l2 * c2, self.l2 * s2);
+        let da = Vec2::new(-a.y, a.x);
+        let dda = -a;
+
+        // Circle intersection |B − O4| = l4, |B − A| = l3, branch left of O4 → A (B above).
+        let o4 = self.o4();
+        let d = a - o4;
+        let dist2 = d.norm_squared();
+        let dist = dist2.sqrt();
+        let along = (self.l4 * self.l4 - self.l3 * self.l3 + dist2) / (2.0 * dist);
+        let h2 = self.l4 * self.l4 - along * along;
+        if h2.is_nan() || h2 <= 0.0 {
+            return Err(ModelError::Linkage(format!("no rocker position at crank angle {theta2}")));
+        }
+        let h = h2.sqrt();
+        let perp = Vec2::new(-d.y, d.x);
+        let b = o4 + (d * along + perp * h) / dist;
+
+        // Loop closure r·r = l3², s·s = l4² with r = B − A, s = B − O4, differentiated:
+        //   r·(B′ − A′) = 0,  s·B′ = 0
+        //   r·(B″ − A″) + |B′ − A′|² = 0,  s·B″ + |B′|² = 0
+        let r = b - a;
+        let s = b - o4;
+        let det = cross(r, s);
+        let solve = |rhs_r: Real, rhs_s: Real| {
+            // [r; s] x = [rhs_r; rhs_s]
+            Vec2::new((rhs_r * s.y - rhs_s * r.y) / det, (r.x * rhs_s - s.x * rhs_r) / det)
+        };
+        let db = solve(r.dot(&da), 0.0);
+        let dr = db - da;
+        let ddb = solve(r.dot(&dda) - dr.norm_squared(), -db.norm_squared());
+        let ddr = ddb - dda;
+
+        let u = r / self.l3;
+        let du = dr / self.l3;
+        let ddu = ddr / self.l3;
+        let p = a - u * self.l5;
+        let dp = da - du * self.l5;
+        let ddp = dda - ddu * self.l5;
+
+        // φ = atan2(u) − mount; with |u| = 1: φ′ = u × u′, φ″ = u × u″.
+        let phi = u.y.atan2(u.x) - self.pad_mount_angle;
+        let dphi = cross(u, du);
+        let ddphi = cross(u, ddu);
+        Ok(LegKinematics { a, b, p, dp, ddp, phi, dphi, ddphi })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn leg() -> Linkage {
+        Linkage::new(&Params::default())
+    }
+
+    #[test]
+    fn loop_closes_over_a_full_turn() {
+        let leg = leg();
+        let p = Params::default();
+        for i in 0..3600 {
+            let th = i as f64 * std::f64::consts::TAU / 3600.0;
+            let k = leg.eval(th).unwrap();
+            assert!(((k.b - k.a).norm() - p.l3).abs() < 1e-12);
+            assert!(((k.b - leg.o4()).norm() - p.l4).abs() < 1e-12);
+            assert!((k.a.norm() - p.l2).abs() < 1e-12);
+            assert!(k.b.y > 0.0, "B stays above the ground line");
+        }
+    }
+
+    #[test]
+    fn analytic_derivatives_match_central_differences() {
+        let leg = leg();
+        let h = 1e-5;
+        for i in 0..72 {
+            let th = i as f64 * 5f64.to_radians();
+            let k = leg.eval(th).unwrap();
+            let kp = leg.eval(th + h).unwrap();
+            let km = leg.eval(th - h).unwrap();
+            let dp = (kp.p - km.p) / (2.0 * h);
+            let ddp = (kp.p - 2.0 * k.p + km.p) / (h * h);
+            let dphi = (kp.phi - km.phi) / (2.0 * h);
+            let ddphi = (kp.phi - 2.0 * k.phi + km.phi) / (h * h);
+            assert!((dp - k.dp).norm() < 1e-9, "dP at {th}");
+            assert!((ddp - k.ddp).norm() < 1e-5, "d2P at {th}");
+            assert!((dphi - k.dphi).abs() < 1e-8, "dphi at {th}");
+            assert!((ddphi - k.ddphi).abs() < 1e-4, "d2phi at {th}");
+            let ddp_from_dp = (kp.dp - km.dp) / (2.0 * h);
+            assert!((ddp_from_dp - k.ddp).norm() < 1e-8);
+        }
+    }
+
+    #[test]
+    fn model_md_anchor_points() {
+        let leg = leg();
+        let k0 = leg.eval(0.0).unwrap();
+        assert!((k0.p.x - 0.0736).abs() < 1e-4 && (k0.p.y + 0.0348).abs() < 1e-4);
+        assert!((k0.phi.to_degrees() + 3.9).abs() < 0.05);
+        let k90 = leg.eval(-std::f64::consts::FRAC_PI_2).unwrap(); // progress 90° clockwise
+        assert!((k90.p.x - 0.0333).abs() < 1e-4 && (k90.p.y + 0.0746).abs() < 1e-4);
+    }
+}

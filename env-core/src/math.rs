@@ -1,0 +1,25 @@
+//! Numeric types shared by every module: the scalar and the small vectors of the planar model.
+
+/// The scalar type of all physics (SI units).
+pub type Real = f64;
+
+/// A 2-D vector in the sagittal plane: x forward, y up.
+pub type Vec2 = nalgebra::Vector2<Real>;
+
+/// Unit vector at angle `a` (rad, counter-clockwise from +x).
+#[inline]
+pub fn dir(a: Real) -> Vec2 {
+    Vec2::new(a.cos(), a.sin())
+}
+
+/// `dir(a)` rotated by +90°: the derivative of `dir(a)` with respect to `a`.
+#[inline]
+pub fn dir_perp(a: Real) -> Vec2 {
+    Vec2::new(-a.sin(), a.cos())
+}
+
+/// z-component of the planar cross product `a × b`.
+#[inline]
+pub fn cross(a: Vec2, b: Vec2) -> Real {
+    a.x * b.y - a.y * b.x
+}

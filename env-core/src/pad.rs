@@ -1,0 +1,170 @@
+//! The compliant footpad as a pseudo-rigid-body model (Eqs. 1–5, 11; MODEL §3): a rigid stub of
+//! length (1−γ) r_l from the foot joint P to the pseudo-pivot Q, a torsional spring K_t and
+//! damper K_d at Q, and a rigid link of length γ r_l from Q to the tip T.
+//!
+//! θ_t > 0 bends the tip upward (counter-clockwise). Geometry for undeflected pad direction φ:
+//! Q = P + (1−γ) r_l e(φ), T = Q + γ r_l e(φ + θ_t). Beam-end angle θ_e = c_θ θ_t (Eq. 4),
+//! contact angle θ_ct = −(φ + c_θ θ_t) measured below the horizontal (the paper's
+//! θ_ct = π − θ_leg − θ_e with θ_leg = π + φ).
+
+use crate::math::{cross, dir, dir_perp, Real, Vec2};
+use crate::params::Params;
+
+/// Constants of one PRBM pad, derived once from [`Params`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pad {
+    /// Pad length r_l = l0 (m).
+    pub r_l: Real,
+    /// Characteristic radius factor γ.
+    pub gamma: Real,
+    /// Parametric angle coefficient c_θ.
+    pub c_theta: Real,
+    /// Spring constant K_t = γ K_Θ EI / l0 (Eq. 3) (N m/rad).
+    pub k_t: Real,
+    /// Damping K_d (N m s/rad).
+    pub k_d: Real,
+    /// Effective inertia 𝓘 + γ m r_c² about Q (Eq. 11) (kg m²).
+    pub inertia_eff: Real,
+    /// Gravity moment coefficient γ m g r_c (N m).
+    pub weight_moment: Real,
+    /// Fold limit (rad), end-stop stiffness (N m/rad) and damping (N m s/rad).
+    pub fold_limit: Real,
+    /// End-stop stiffness (N m/rad).
+    pub fold_stiffness: Real,
+    /// End-stop damping (N m s/rad).
+    pub fold_damping: Real,
+}
+
+/// Positions and velocities of the pad's three contact points, in whatever frame P and Ṗ are.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PadPoints {
+    /// Foot joint P and its velocity.
+    pub p: (Vec2, Vec2),
+    /// Pseudo-pivot Q and its velocity.
+    pub q: (Vec2, Vec2),
+    /// Tip T and its velocity.
+    pub t: (Vec2, Vec2),
+}
+
+impl Pad {
+    /// The pad of `params`.
+    pub fn new(params: &Params) -> Self {
+        Self {
+            r_l: params.r_l,
+            gamma: params.gamma,
+            c_theta: params.c_theta,
+            k_t: params.k_t(),
+            k_d: params.k_d,
+            inertia_eff: params.pad_inertia_eff(),
+            weight_moment: params.gamma * params.pad_mass * params.gravity * params.r_c,
+            fold_limit: params.fold_limit,
+            fold_stiffness: params.fold_stiffness,
+            fold_damping: params.fold_damping,
+        }
+    }
+
+    /// Contact points for joint `p` moving at `vp`, pad direction `phi` turning at `dphi`
+    /// (rad/s), deflection `theta_t` changing at `dtheta_t` (rad/s).
+    #[inline]
+    pub fn points(
+        &self,
+        p: Vec2,
+        vp: Vec2,
+        phi: Real,
+        dphi: Real,
+        theta_t: Real,
+        dtheta_t: Real,
+    ) -> PadPoints {
+        let stub = (1.0 - self.gamma) * self.r_l;
+        let link = self.gamma * self.r_l;
+        let q = p + dir(phi) * stub;
+        let vq = vp + dir_perp(phi) * (stub * dphi);
+        let t = q + dir(phi + theta_t) * link;
+        let vt = vq + dir_perp(phi + theta_t) * (link * (dphi + dtheta_t));
+        PadPoints { p: (p, vp), q: (q, vq), t: (t, vt) }
+    }
+
+    /// Angular acceleration θ̈_t (Eq. 11 with MODEL §3's consistent signs):
+    /// (𝓘 + γ m r_c²) θ̈_t = −K_t θ_t − K_d θ̇_t + [(T − Q) × F]_z + [r_c e(φ+θ_t) × (0, −γ m g)]_z
+    /// plus the fold end-stop, for a force `f_tip` (N) at the tip.
+    #[inline]
+    pub fn angular_accel(&self, phi: Real, theta_t: Real, dtheta_t: Real, f_tip: Vec2) -> Real {
+        let e = dir(phi + theta_t);
+        let contact = self.gamma * self.r_l * cross(e, f_tip);
+        let weight = -self.weight_moment * e.x;
+        let torque = -self.k_t * theta_t - self.k_d * dtheta_t
+            + contact
+            + weight
+            + self.fold_torque(theta_t, dtheta_t);
+        torque / self.inertia_eff
+    }
+
+    /// End-stop torque beyond |θ_t| > fold limit (N m): a one-sided spring-damper that only
+    /// pushes back (never pulls the pad further in).
+    #[inline]
+    pub fn fold_torque(&self, theta_t: Real, dtheta_t: Real) -> Real {
+        let excess = theta_t.abs() - self.fold_limit;
+        if excess <= 0.0 {
+            return 0.0;
+        }
+        let s = theta_t.signum();
+        let push = self.fold_stiffness * excess + self.fold_damping * dtheta_t * s;
+        -s * push.max(0.0)
+    }
+
+    /// Elastic energy stored in the joint spring and end-stop (J).
+    pub fn elastic_energy(&self, theta_t: Real) -> Real {
+        let excess = (theta_t.abs() - self.fold_limit).max(0.0);
+        0.5 * self.k_t * theta_t * theta_t + 0.5 * self.fold_stiffness * excess * excess
+    }
+
+    /// Gravitational potential of the pad's effective mass relative to its pivot (J):
+    /// γ m g r_c sin(φ + θ_t) (its derivative in θ_t is minus the weight moment).
+    pub fn weight_potential(&self, phi: Real, theta_t: Real) -> Real {
+        self.weight_moment * (phi + theta_t).sin()
+    }
+
+    /// Contact angle θ_ct = −(φ + c_θ θ_t) (rad), the beam end's angle below horizontal
+    /// (Eq. 4 and Fig. 7); θ_ct < 0 means surface contact.
+    #[inline]
+    pub fn contact_angle(&self, phi: Real, theta_t: Real) -> Real {
+        -(phi + self.c_theta * theta_t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tip_velocity_is_the_time_derivative_of_the_tip() {
+        let pad = Pad::new(&Params::default());
+        let (p, vp) = (Vec2::new(0.01, -0.07), Vec2::new(-0.3, 0.2));
+        let (phi, dphi, th, dth) = (-0.3, 2.0, 0.4, -5.0);
+        let h = 1e-6;
+        let at = |s: f64| pad.points(p + vp * s, vp, phi + dphi * s, dphi, th + dth * s, dth);
+        let fd = (at(h).t.0 - at(-h).t.0) / (2.0 * h);
+        assert!((fd - at(0.0).t.1).norm() < 1e-8);
+        let fdq = (at(h).q.0 - at(-h).q.0) / (2.0 * h);
+        assert!((fdq - at(0.0).q.1).norm() < 1e-8);
+    }
+
+    #[test]
+    fn upward_force_at_the_tip_bends_the_pad_up() {
+        let pad = Pad::new(&Params { gravity: 0.0, ..Params::default() });
+        assert!(pad.angular_accel(-0.2, 0.0, 0.0, Vec2::new(0.0, 1.0)) > 0.0);
+        // Static balance: K_t θ = γ r_l cos(φ+θ) F for a vertical tip force.
+        let theta = 0.1;
+        let f = pad.k_t * theta / (pad.gamma * pad.r_l * (-0.2f64 + theta).cos());
+        assert!(pad.angular_accel(-0.2, theta, 0.0, Vec2::new(0.0, f)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn fold_stop_only_pushes_back() {
+        let pad = Pad::new(&Params::default());
+        assert_eq!(pad.fold_torque(1.0, 0.0), 0.0);
+        assert!(pad.fold_torque(2.0, 0.0) < 0.0);
+        assert!(pad.fold_torque(-2.0, 0.0) > 0.0);
+        assert_eq!(pad.fold_torque(1.93, -1e3), 0.0, "never pulls a rebounding pad");
+    }
+}

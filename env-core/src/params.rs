@@ -1,0 +1,284 @@
+//! Table I of the paper and the values MODEL.md fixes where the paper is silent: the one source
+//! of truth for every physical parameter, with defaults, validation and by-name access (so that
+//! Python can override any of them with `**params`).
+
+use crate::error::ModelError;
+use crate::math::Real;
+
+/// How a field is validated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rule {
+    /// Finite and > 0.
+    Positive,
+    /// Finite and >= 0.
+    NonNegative,
+    /// Any finite value.
+    Finite,
+    /// Finite, in (0, 1].
+    Fraction,
+}
+
+macro_rules! define_params {
+    ($( $(#[doc = $doc:expr])* $name:ident : $rule:ident = $default:expr ; )*) => {
+        /// Every physical parameter of the robot and its environment (SI units).
+        ///
+        /// Defaults are Table I of the paper and MODEL.md §§2–4 (each field says which).
+        /// Build with `Params::default()`, override fields directly or by name with
+        /// [`Params::set`], then call [`Params::validate`] (every model constructor does).
+        #[derive(Debug, Clone, PartialEq)]
+        pub struct Params {
+            $( $(#[doc = $doc])* pub $name: Real, )*
+        }
+
+        impl Default for Params {
+            fn default() -> Self {
+                Self { $( $name: $default, )* }
+            }
+        }
+
+        impl Params {
+            /// Field names, in declaration order.
+            pub const NAMES: &'static [&'static str] = &[$( stringify!($name) ),*];
+
+            /// The validation rule of each field, in the order of [`Params::NAMES`].
+            const RULES: &'static [Rule] = &[$( Rule::$rule ),*];
+
+            /// Value of the field called `name`.
+            pub fn get(&self, name: &str) -> Result<Real, ModelError> {
+                match name {
+                    $( stringify!($name) => Ok(self.$name), )*
+                    _ => Err(ModelError::UnknownParam(name.to_owned())),
+                }
+            }
+
+            /// Set the field called `name` (not validated until [`Params::validate`]).
+            pub fn set(&mut self, name: &str, value: Real) -> Result<(), ModelError> {
+                match name {
+                    $( stringify!($name) => self.$name = value, )*
+                    _ => return Err(ModelError::UnknownParam(name.to_owned())),
+                }
+                Ok(())
+            }
+
+            /// All fields as `(name, value)` pairs, in declaration order.
+            pub fn to_pairs(&self) -> Vec<(&'static str, Real)> {
+                vec![$( (stringify!($name), self.$name) ),*]
+            }
+        }
+    };
+}
+
+define_params! {
+    // ---- body (Table I) ----
+    /// Robot mass m_r (kg) without the pads' effective mass (Table I: 0.1).
+    robot_mass: Positive = 0.1;
+    /// Body length (m) (Table I: 0.3).
+    robot_length: Positive = 0.3;
+    /// Body width (m) (Table I: 0.125).
+    robot_width: Positive = 0.125;
+    /// Body box height (m) (MODEL §9: 0.03).
+    robot_height: Positive = 0.03;
+    /// Roll moment of inertia (kg m²) (Table I: 5.05e-4).
+    inertia_roll: Positive = 5.05e-4;
+    /// Pitch moment of inertia (kg m²) (Table I: 1.08e-3).
+    inertia_pitch: Positive = 1.08e-3;
+    /// Yaw moment of inertia (kg m²) (Table I: 1.24e-3).
+    inertia_yaw: Positive = 1.24e-3;
+    /// Distance from the COM to the body's rear end, l_COM (m) (Table I: 0.12).
+    l_com: Positive = 0.12;
+    /// Height of the COM above the crank axes, h_COM (m) (Table I: 0.002).
+    h_com: Finite = 0.002;
+    /// Gravitational acceleration g (m/s²).
+    gravity: NonNegative = 9.81;
+
+    // ---- leg linkage (Table I, MODEL §2) ----
+    /// Ground link l1 (m): the rocker pivot O4 sits l1 behind the crank axis O2 (Table I: 0.0615).
+    l1: Positive = 0.0615;
+    /// Crank l2 (m), the full-rotation input link (Table I: 0.0218).
+    l2: Positive = 0.0218;
+    /// Coupler l3 (m), from crank pin A to rocker pin B (Table I: 0.0748).
+    l3: Positive = 0.0748;
+    /// Rocker l4 (m) (Table I: 0.0468).
+    l4: Positive = 0.0468;
+    /// Coupler extension l5 (m): foot joint P = A − l5 (B − A)/l3 (Table I: 0.0624).
+    l5: Positive = 0.0624;
+    /// Distance between front and rear crank axes l6 (m) (Table I: 0.17325).
+    l6: Positive = 0.17325;
+    /// Distance from the COM to the body's front end l7 (m) (Table I: 0.18).
+    l7: Positive = 0.18;
+    /// Angle between the leg axis (B − A) and the undeflected pad (joint → tip), rad
+    /// (MODEL §2: 150°; pad direction = angle(u) − this).
+    pad_mount_angle: Finite = 150.0_f64.to_radians();
+
+    // ---- tail (Table I, MODEL §9) ----
+    /// Tail length l_t (m) (Table I: 0.1).
+    l_t: Positive = 0.1;
+    /// Tail angle below the body axis φ_t (rad) (Table I: 30°).
+    phi_t: Finite = 30.0_f64.to_radians();
+    /// Tail pad radius r_t (m) (Table I: 0.03).
+    r_t: Positive = 0.03;
+
+    // ---- compliant footpad, PRBM (Eqs. 1–5, 11; MODEL §3) ----
+    /// Flexural rigidity EI of the compliant member (N m², the paper's "Pa m⁴")
+    /// (default 1.22e-3, the paper's stability case of Fig. 12).
+    ei: Positive = 1.22e-3;
+    /// Characteristic radius factor γ (Eq. 1; MODEL §3: 0.85).
+    gamma: Fraction = 0.85;
+    /// Stiffness coefficient K_Θ, the paper's K_c (Eq. 2; MODEL §3: 2.65).
+    k_theta: Positive = 2.65;
+    /// Parametric angle coefficient c_θ, the paper's c_e: θ_e = c_θ θ_t (Eq. 4; MODEL §3: 1.24).
+    c_theta: Positive = 1.24;
+    /// Footpad (compliant member) length r_l = l0 (m) (MODEL §3: 0.04).
+    r_l: Positive = 0.04;
+    /// Footpad radius r_f (m) (Table I: 0.02).
+    r_f: Positive = 0.02;
+    /// Footpad mass m (kg) (MODEL §3: 2.5 g).
+    pad_mass: Positive = 0.0025;
+    /// Distance from the pseudo-pivot to the pad's centre of mass r_c (m) (MODEL §3: 0.02).
+    r_c: Positive = 0.02;
+    /// Footpad moment of inertia 𝓘 about its centre of mass (kg m²) (MODEL §3: 2.5e-7).
+    pad_inertia: NonNegative = 2.5e-7;
+    /// Joint damping K_d (N m s/rad) (Eq. 5; MODEL §3: 0.003).
+    k_d: NonNegative = 0.003;
+    /// Fold limit |θ_t| (rad): beyond it a stiff end-stop acts, so a soft pad cannot fold
+    /// through the leg (MODEL §3; our choice 110°, where the beam end, at c_θ θ_t, would touch
+    /// the leg, 150° from the pad).
+    fold_limit: Positive = 110.0_f64.to_radians();
+    /// End-stop stiffness beyond the fold limit (N m/rad) (our choice).
+    fold_stiffness: NonNegative = 1.0;
+    /// End-stop damping beyond the fold limit (N m s/rad) (our choice: about critical).
+    fold_damping: NonNegative = 2.0e-3;
+
+    // ---- ground contact (Eq. 8; MODEL §4) ----
+    /// Contact stiffness a in F_n = a δ³ (1 + b δ̇) (N/m³) (Eq. 8: 0.25e9).
+    contact_a: Positive = 0.25e9;
+    /// Contact damping b (s/m) (Eq. 8: 1).
+    contact_b: NonNegative = 1.0;
+    /// Stiffness of the extra contact points at the foot joint P and pseudo-pivot Q, as a
+    /// multiple of `contact_a` (MODEL §3: 1, so a folded pad cannot let the leg pass through
+    /// the floor). 0 is the paper's model, where only the pad tip touches the ground (Eqs. 5, 8);
+    /// it lets P and Q sink up to ~10 mm below the ground at EI ≈ 1e-3, but it is the setting
+    /// that reproduces the paper's 2f lock and stable regime (see the README).
+    joint_contact: NonNegative = 1.0;
+    /// Static friction coefficient μ_s (MODEL §4: 0.8).
+    mu_s: NonNegative = 0.8;
+    /// Kinetic friction coefficient μ_k (MODEL §4: 0.6); must not exceed μ_s.
+    mu_k: NonNegative = 0.6;
+    /// Regularised friction velocity scale v_s (m/s): F_t = −μ_k F_n tanh(v_t/v_s) (MODEL §4: 0.01).
+    v_s: Positive = 0.01;
+    /// Stick constraint stabilisation rate (1/s) for the `paper` friction mode: a stuck point's
+    /// drift from its anchor decays as a critically damped system at this rate (our choice).
+    stick_rate: Positive = 200.0;
+}
+
+impl Params {
+    /// Spring constant of the PRBM joint K_t = γ K_Θ EI / l0 (Eq. 3) (N m/rad).
+    pub fn k_t(&self) -> Real {
+        self.gamma * self.k_theta * self.ei / self.r_l
+    }
+
+    /// Effective pad inertia about the pseudo-pivot, 𝓘 + γ m r_c² (Eq. 11) (kg m²).
+    pub fn pad_inertia_eff(&self) -> Real {
+        self.pad_inertia + self.gamma * self.pad_mass * self.r_c * self.r_c
+    }
+
+    /// Body mass M = m_r + 4 γ m carried by the planar equations (MODEL §1) (kg).
+    pub fn body_mass(&self) -> Real {
+        self.robot_mass + 4.0 * self.gamma * self.pad_mass
+    }
+
+    /// Check every field against its rule and the cross-field conditions (μ_k ≤ μ_s, a
+    /// Grashof crank-rocker whose crank l2 turns fully). The error names the first bad field.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        for (&(name, value), rule) in self.to_pairs().iter().zip(Self::RULES) {
+            let ok = value.is_finite()
+                && match rule {
+                    Rule::Positive => value > 0.0,
+                    Rule::NonNegative => value >= 0.0,
+                    Rule::Finite => true,
+                    Rule::Fraction => value > 0.0 && value <= 1.0,
+                };
+            if !ok {
+                let reason = match rule {
+                    Rule::Positive => "must be finite and > 0",
+                    Rule::NonNegative => "must be finite and >= 0",
+                    Rule::Finite => "must be finite",
+                    Rule::Fraction => "must be in (0, 1]",
+                };
+                return Err(ModelError::param(name, value, reason));
+            }
+        }
+        if self.mu_k > self.mu_s {
+            return Err(ModelError::param(
+                "mu_k",
+                self.mu_k,
+                &format!("kinetic friction must not exceed static friction mu_s = {}", self.mu_s),
+            ));
+        }
+        // Grashof: shortest + longest <= sum of the other two, and the crank is the shortest.
+        let links = [self.l1, self.l2, self.l3, self.l4];
+        let s = links.iter().cloned().fold(Real::INFINITY, Real::min);
+        let l = links.iter().cloned().fold(0.0, Real::max);
+        if s + l > links.iter().sum::<Real>() - s - l || self.l2 > s {
+            return Err(ModelError::param(
+                "l2",
+                self.l2,
+                "the linkage must be a Grashof crank-rocker with l2 the shortest link",
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_match_table_i() {
+        let p = Params::default();
+        p.validate().unwrap();
+        assert_eq!(p.l1, 0.0615);
+        assert_eq!(p.l6, 0.17325);
+        assert!((p.k_t() / p.ei - 56.3125).abs() < 1e-9); // MODEL §3: K_t = 56.3 EI
+    }
+
+    #[test]
+    fn validation_names_the_bad_field() {
+        let cases: &[(&str, f64)] =
+            &[("l3", 0.0), ("robot_mass", -1.0), ("ei", 0.0), ("k_d", -1e-3), ("gamma", 1.5)];
+        for &(name, value) in cases {
+            let mut p = Params::default();
+            p.set(name, value).unwrap();
+            match p.validate() {
+                Err(ModelError::InvalidParam { name: n, .. }) => assert_eq!(n, name),
+                other => panic!("{name}: expected InvalidParam, got {other:?}"),
+            }
+        }
+        let p = Params { ei: f64::NAN, ..Params::default() };
+        assert!(matches!(p.validate(), Err(ModelError::InvalidParam { name, .. }) if name == "ei"));
+    }
+
+    #[test]
+    fn mu_k_above_mu_s_is_rejected() {
+        let p = Params { mu_k: 0.9, ..Params::default() };
+        assert!(matches!(p.validate(), Err(ModelError::InvalidParam { name, .. }) if name == "mu_k"));
+    }
+
+    #[test]
+    fn non_grashof_linkage_is_rejected() {
+        let p = Params { l2: 0.05, ..Params::default() };
+        assert!(matches!(p.validate(), Err(ModelError::InvalidParam { name, .. }) if name == "l2"));
+    }
+
+    #[test]
+    fn by_name_access_round_trips() {
+        let mut p = Params::default();
+        for &name in Params::NAMES {
+            let v = p.get(name).unwrap();
+            p.set(name, v * 1.0).unwrap();
+        }
+        assert_eq!(p, Params::default());
+        assert!(matches!(p.set("nope", 1.0), Err(ModelError::UnknownParam(_))));
+    }
+}

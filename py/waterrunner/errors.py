@@ -1,0 +1,21 @@
+"""The exceptions of waterrunner: one hierarchy rooted at :class:`WaterrunnerError`.
+
+The native core (``waterrunner._core``) raises these; they are defined here so that the
+bad-input error can be both a ``WaterrunnerError`` and a ``ValueError``.
+"""
+
+from __future__ import annotations
+
+__all__ = ["InvalidParameterError", "SimulationDivergedError", "WaterrunnerError"]
+
+
+class WaterrunnerError(Exception):
+    """Base class of every error waterrunner raises on purpose."""
+
+
+class InvalidParameterError(WaterrunnerError, ValueError):
+    """A parameter, option or argument has an invalid value; the message names it."""
+
+
+class SimulationDivergedError(WaterrunnerError, RuntimeError):
+    """The simulated state became non-finite; the message gives the time and the quantity."""

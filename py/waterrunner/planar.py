@@ -1,0 +1,174 @@
+"""The paper's planar model: body in x and y, trot gait, compliant PRBM footpads on the ground.
+
+>>> from waterrunner.planar import simulate
+>>> run = simulate(ei=7.65e-4, freq_hz=3.0, duration=1.0)
+>>> run.t.shape == run.y.shape
+True
+>>> bool(run.distance_per_step > 0)
+True
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from numbers import Real
+
+import numpy as np
+
+from waterrunner import _core
+from waterrunner.errors import InvalidParameterError
+
+__all__ = ["FRICTION_MODES", "PlanarResult", "simulate"]
+
+#: Friction laws of the ground: the paper's stick/slip (Eqs. 9-10) or regularised Coulomb.
+FRICTION_MODES = ("paper", "regularized")
+
+
+@dataclass(frozen=True)
+class PlanarResult:
+    """A planar run: arrays with one row per recorded step, and summaries.
+
+    Per-pair arrays have shape ``(n, 2)``: column 0 is the diagonal pair whose crank starts at
+    ``crank_phase0``, column 1 the pair half a turn behind. Forces are the ground's on the body
+    from both legs of the pair.
+    """
+
+    t: np.ndarray
+    """Time (s)."""
+    x: np.ndarray
+    """Forward position of the centre of mass (m)."""
+    y: np.ndarray
+    """Height of the centre of mass above the ground (m)."""
+    vx: np.ndarray
+    """Forward velocity (m/s)."""
+    vy: np.ndarray
+    """Vertical velocity (m/s)."""
+    theta_t: np.ndarray
+    """PRBM joint deflection θ_t per pair (rad), positive = tip bent up."""
+    theta_dot_t: np.ndarray
+    """θ̇_t per pair (rad/s)."""
+    theta_ct: np.ndarray
+    """Contact angle θ_ct = −(φ + c_θ θ_t) per pair (rad); < 0 is surface contact (Fig. 7)."""
+    leg_orientation: np.ndarray
+    """Leg orientation θ_leg = π + φ per pair (rad), the abscissa of Figs. 6-7."""
+    crank_angle: np.ndarray
+    """Crank angle θ2 per pair (rad, unwrapped, decreasing: the crank turns clockwise)."""
+    fx: np.ndarray
+    """Horizontal ground force per pair (N)."""
+    fy: np.ndarray
+    """Vertical ground force per pair (N)."""
+    contact: np.ndarray
+    """Whether the pair touches the ground (bool)."""
+    energy: np.ndarray
+    """Mechanical energy (J); conserved only with cranks still and dissipation off."""
+    dt: float
+    """Integration step used (s): the largest ≤ the requested one dividing the crank period."""
+    steps_per_period: int
+    """Integration steps per crank period (0 when the cranks are still)."""
+    distance_per_step: float
+    """Forward distance per step s (m), one step = one footfall of a pair (Fig. 9)."""
+    mean_speed: float
+    """Mean forward speed over the steady window (m/s)."""
+    contact_fraction: float
+    """Fraction of the steady window a pair is on the ground (mean over pairs)."""
+    double_support_fraction: float
+    """Fraction of the steady window both pairs are on the ground."""
+    steady_state_time: float | None
+    """Time to steady state by the paper's 2 % criterion (s), or None if it never settles."""
+    window_start: float
+    """Start of the window the summaries cover (s)."""
+    window_end: float
+    """End of that window (s)."""
+    max_abs_theta_t: float
+    """Largest |θ_t| of the run (rad)."""
+    prbm_exceeded_fraction: float
+    """Fraction of steps with some |θ_t| > 60°, beyond the PRBM's validity."""
+    params: dict[str, float] = field(repr=False)
+    """Every parameter value the run used."""
+    friction: str = "regularized"
+    """Friction mode of the run."""
+    running_freq_hz: float = 0.0
+    """Crank frequency (Hz)."""
+
+
+def _number(
+    name: str, value: object, *, minimum: float | None = None, strict: bool = False
+) -> float:
+    if isinstance(value, bool) or not isinstance(value, Real):
+        raise InvalidParameterError(f"{name} must be a real number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise InvalidParameterError(f"{name} must be finite, got {v}")
+    if minimum is not None and (v <= minimum if strict else v < minimum):
+        op = ">" if strict else ">="
+        raise InvalidParameterError(f"{name} must be {op} {minimum}, got {v}")
+    return v
+
+
+def simulate(
+    ei: float,
+    freq_hz: float,
+    k_d: float = 0.003,
+    duration: float = 2.0,
+    friction: str = "regularized",
+    dt: float | None = None,
+    *,
+    crank_phase0: float = 0.0,
+    initial_clearance: float = 0.0,
+    record_every: int = 1,
+    **params: float,
+) -> PlanarResult:
+    """Simulate the planar robot on level ground.
+
+    Args:
+        ei: Flexural rigidity of the footpad EI (N m²).
+        freq_hz: Crank (running) frequency (Hz); 0 holds the cranks still.
+        k_d: PRBM joint damping K_d (N m s/rad).
+        duration: Simulated time (s).
+        friction: ``"regularized"`` (smooth Coulomb, default) or ``"paper"`` (stick/slip).
+        dt: Largest integration step (s); default from the convergence study (README).
+        crank_phase0: Crank angle of pair 0 at t = 0 (rad, counter-clockwise from forward).
+        initial_clearance: Height of the lowest contact point above the ground at t = 0 (m).
+        record_every: Keep every n-th step in the arrays (summaries use every step).
+        **params: Overrides of any other parameter (see ``waterrunner.default_params()``).
+
+    Returns:
+        A :class:`PlanarResult`.
+
+    Raises:
+        InvalidParameterError: (a ``ValueError``) naming the bad argument or parameter.
+        SimulationDivergedError: if the state became non-finite.
+    """
+    ei = _number("ei", ei, minimum=0.0, strict=True)
+    freq_hz = _number("freq_hz", freq_hz, minimum=0.0)
+    k_d = _number("k_d", k_d, minimum=0.0)
+    duration = _number("duration", duration, minimum=0.0, strict=True)
+    if friction not in FRICTION_MODES:
+        raise InvalidParameterError(f"friction must be one of {FRICTION_MODES}, got {friction!r}")
+    dt = _core.PLANAR_DEFAULT_DT if dt is None else _number("dt", dt, minimum=0.0, strict=True)
+    crank_phase0 = _number("crank_phase0", crank_phase0)
+    initial_clearance = _number("initial_clearance", initial_clearance, minimum=0.0)
+    if isinstance(record_every, bool) or not isinstance(record_every, int) or record_every < 1:
+        raise InvalidParameterError(f"record_every must be an int >= 1, got {record_every!r}")
+    known = _core.default_params()
+    overrides = {"ei": ei, "k_d": k_d}
+    for name, value in params.items():
+        if name not in known:
+            raise InvalidParameterError(f"unknown parameter {name!r}")
+        overrides[name] = _number(name, value)
+    raw = _core.planar_simulate(
+        overrides, friction, freq_hz, duration, dt, crank_phase0, initial_clearance, record_every
+    )
+    state = raw.pop("state")
+    return PlanarResult(
+        x=state[:, 0],
+        y=state[:, 1],
+        vx=state[:, 2],
+        vy=state[:, 3],
+        theta_t=state[:, 4::2],
+        theta_dot_t=state[:, 5::2],
+        friction=friction,
+        running_freq_hz=freq_hz,
+        **raw,
+    )
