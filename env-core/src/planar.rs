@@ -755,3 +755,103 @@ pub fn steady_state_index(sections: &[[Real; 6]]) -> Option<usize> {
     let last_bad = sections.iter().rposition(|s| err(s) >= 0.02);
     Some(last_bad.map_or(0, |i| i + 1))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn model(friction: FrictionMode, ei: Real) -> PlanarModel {
+        PlanarModel::new(Params { ei, joint_contact: 0.0, ..Params::default() }, friction).unwrap()
+    }
+
+    /// In the `paper` mode a stuck point stays on its anchor and needs at most μ_s F_n; a
+    /// slipping one feels exactly μ_k F_n.
+    #[test]
+    fn stuck_points_hold_within_the_static_cone() {
+        let m = model(FrictionMode::Paper, 7.65e-4);
+        let config = PlanarConfig { running_freq_hz: 3.0, duration_s: 1.0, ..PlanarConfig::default() };
+        let (dt, _) = PlanarModel::step_size(&config);
+        let mut stepper = m.stepper(&config);
+        let mut x = m.initial_state(&config).unwrap();
+        let (mut stuck_steps, mut slip_steps) = (0, 0);
+        for step in 0..(1.0 / dt) as usize {
+            let t = step as Real * dt;
+            let mut ev = stepper.eval(t, &x);
+            if update_sticks(&mut stepper.sticks, &ev) {
+                ev = stepper.eval(t, &x);
+            }
+            for j in 0..PAIRS {
+                for i in 0..POINTS {
+                    match stepper.sticks[j][i] {
+                        Stick::Stuck { anchor } if ev.broke[j][i].is_none() && ev.touching[j][i] => {
+                            stuck_steps += 1;
+                            assert!((ev.point_x[j][i] - anchor).abs() < 2e-4, "stuck point drifted");
+                        }
+                        Stick::Slipping { .. } if ev.touching[j][i] => slip_steps += 1,
+                        _ => {}
+                    }
+                }
+            }
+            x = rk4_step_with_k1(&stepper, t, &x, &ev.deriv, dt);
+        }
+        assert!(stuck_steps > 100 && slip_steps > 10, "both modes occur: {stuck_steps} / {slip_steps}");
+    }
+
+    #[test]
+    fn a_blow_up_is_reported_not_returned() {
+        // A far too large step on a very stiff pad.
+        let m =
+            PlanarModel::new(Params { ei: 1.0, k_d: 0.0, ..Params::default() }, FrictionMode::Regularized)
+                .unwrap();
+        let config = PlanarConfig { running_freq_hz: 5.0, dt_s: 5e-3, ..PlanarConfig::default() };
+        assert!(matches!(m.run(&config), Err(ModelError::Diverged { .. })));
+    }
+
+    #[test]
+    fn bad_options_name_themselves() {
+        let m = model(FrictionMode::Regularized, 1e-3);
+        let cases = [
+            PlanarConfig { running_freq_hz: -1.0, ..PlanarConfig::default() },
+            PlanarConfig { duration_s: f64::NAN, ..PlanarConfig::default() },
+            PlanarConfig { dt_s: 0.0, ..PlanarConfig::default() },
+            PlanarConfig { record_every: 0, ..PlanarConfig::default() },
+        ];
+        for (c, name) in cases.iter().zip(["running_freq_hz", "duration_s", "dt_s", "record_every"]) {
+            match m.run(c) {
+                Err(ModelError::InvalidOption { name: n, .. }) => assert_eq!(n, name),
+                other => panic!("{name}: {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn the_step_divides_the_crank_period() {
+        for f in [1.0, 3.0, 7.0, 11.0] {
+            let (dt, spp) =
+                PlanarModel::step_size(&PlanarConfig { running_freq_hz: f, ..PlanarConfig::default() });
+            assert!(dt <= PlanarConfig::DEFAULT_DT_S);
+            assert!((dt * spp as Real - 1.0 / f).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn standing_still_the_ground_carries_the_weight() {
+        let m = model(FrictionMode::Regularized, 1.22e-3);
+        let config = PlanarConfig { running_freq_hz: 0.0, duration_s: 2.0, ..PlanarConfig::default() };
+        let run = m.run(&config).unwrap();
+        let last = run.fy.last().unwrap();
+        let weight = m.mass() * m.params().gravity;
+        assert!(((last[0] + last[1]) - weight).abs() / weight < 1e-3);
+        assert!(run.state.last().unwrap()[3].abs() < 1e-6, "at rest");
+    }
+
+    #[test]
+    fn steady_state_index_follows_the_two_percent_rule() {
+        // Geometric convergence 0.5^i toward 1: below 2 % of the first deviation from i = 6.
+        let s: Vec<[Real; 6]> = (0..30).map(|i| [1.0 + 0.5f64.powi(i); 6]).collect();
+        assert_eq!(steady_state_index(&s), Some(6));
+        // Alternating, never settling.
+        let s: Vec<[Real; 6]> = (0..30).map(|i| [if i % 2 == 0 { 1.0 } else { -1.0 }; 6]).collect();
+        assert_eq!(steady_state_index(&s), None);
+    }
+}
