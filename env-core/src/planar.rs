@@ -64,7 +64,7 @@ pub struct PlanarConfig {
 
 impl PlanarConfig {
     /// Default largest step (s): the convergence study in the README.
-    pub const DEFAULT_DT_S: Real = 1.0e-4;
+    pub const DEFAULT_DT_S: Real = 2.0e-4;
 }
 
 impl Default for PlanarConfig {
