@@ -529,22 +529,47 @@ impl PlanarModel {
         Ok([0.0, y0, 0.0, 0.0, a, 0.0, b, 0.0])
     }
 
-    /// Simulate from [`PlanarModel::initial_state`] for `config.duration_s`.
-    pub fn run(&self, config: &PlanarConfig) -> Result<PlanarRun, ModelError> {
-        let x0 = self.initial_state(config)?;
-        self.run_from(config, x0)
+    /// The state at each Poincaré section (every crank period, from t = 0) over `periods` periods
+    /// started from `x0`: `periods + 1` states, the first being `x0`. The stroboscopic map
+    /// P of the paper's Eq. 18 is `sections(config, x0, 1)[1]` (for `regularized` friction;
+    /// in the `paper` mode the stick states also carry over, so only longer runs are meaningful).
+    /// Needs `running_freq_hz > 0`.
+    pub fn sections(
+        &self,
+        config: &PlanarConfig,
+        x0: [Real; STATE_LEN],
+        periods: usize,
+    ) -> Result<Vec<[Real; STATE_LEN]>, ModelError> {
+        let (_, spp) = Self::step_size(config);
+        if spp == 0 {
+            return Err(ModelError::option("running_freq_hz", 0.0, "sections need a turning crank (> 0)"));
+        }
+        let mut out = Vec::with_capacity(periods + 1);
+        let mut step = 0usize;
+        self.integrate(config, x0, periods * spp, |_, x, _| {
+            if step.is_multiple_of(spp) {
+                out.push(*x);
+            }
+            step += 1;
+        })?;
+        Ok(out)
     }
 
-    /// Simulate from the state `x0` at t = 0.
-    pub fn run_from(&self, config: &PlanarConfig, x0: [Real; STATE_LEN]) -> Result<PlanarRun, ModelError> {
+    /// The integration loop shared by every kind of run: `n_steps` RK4 steps from `x0` at t = 0,
+    /// calling `visit(t, x, forces)` at each step's start and at the end. Returns the final state.
+    fn integrate(
+        &self,
+        config: &PlanarConfig,
+        x0: [Real; STATE_LEN],
+        n_steps: usize,
+        mut visit: impl FnMut(Real, &[Real; STATE_LEN], &Eval),
+    ) -> Result<[Real; STATE_LEN], ModelError> {
         Self::check(config)?;
         if let Some(i) = x0.iter().position(|v| !v.is_finite()) {
             return Err(ModelError::option("x0", x0[i], "initial state must be finite"));
         }
-        let (dt, spp) = Self::step_size(config);
-        let n_steps = (config.duration_s / dt).round().max(1.0) as usize;
+        let (dt, _) = Self::step_size(config);
         let mut stepper = self.stepper(config);
-        let mut rec = Recorder::with_capacity(n_steps + 1);
         let mut x = x0;
         for step in 0..=n_steps {
             let t = step as Real * dt;
@@ -552,7 +577,7 @@ impl PlanarModel {
             if self.friction == FrictionMode::Paper && update_sticks(&mut stepper.sticks, &ev) {
                 ev = stepper.eval(t, &x);
             }
-            rec.push(self, t, &x, &ev);
+            visit(t, &x, &ev);
             if step == n_steps {
                 break;
             }
@@ -566,6 +591,21 @@ impl PlanarModel {
         if stepper.failed.get() {
             return Err(ModelError::Linkage("the loop failed to close during the run".into()));
         }
+        Ok(x)
+    }
+
+    /// Simulate from [`PlanarModel::initial_state`] for `config.duration_s`.
+    pub fn run(&self, config: &PlanarConfig) -> Result<PlanarRun, ModelError> {
+        let x0 = self.initial_state(config)?;
+        self.run_from(config, x0)
+    }
+
+    /// Simulate from the state `x0` at t = 0.
+    pub fn run_from(&self, config: &PlanarConfig, x0: [Real; STATE_LEN]) -> Result<PlanarRun, ModelError> {
+        let (dt, spp) = Self::step_size(config);
+        let n_steps = (config.duration_s / dt).round().max(1.0) as usize;
+        let mut rec = Recorder::with_capacity(n_steps + 1);
+        self.integrate(config, x0, n_steps, |t, x, ev| rec.push(self, t, x, ev))?;
         let summary = rec.summary(config, dt, spp);
         Ok(rec.finish(self, config, dt, spp, summary))
     }
@@ -795,6 +835,18 @@ mod tests {
             x = rk4_step_with_k1(&stepper, t, &x, &ev.deriv, dt);
         }
         assert!(stuck_steps > 100 && slip_steps > 10, "both modes occur: {stuck_steps} / {slip_steps}");
+    }
+
+    #[test]
+    fn sections_are_the_run_sampled_every_period() {
+        let m = model(FrictionMode::Regularized, 1.22e-3);
+        let config = PlanarConfig { running_freq_hz: 5.0, duration_s: 1.0, ..PlanarConfig::default() };
+        let run = m.run(&config).unwrap();
+        let secs = m.sections(&config, run.state[0], 5).unwrap();
+        assert_eq!(secs.len(), 6);
+        for (i, s) in secs.iter().enumerate() {
+            assert_eq!(*s, run.state[i * run.steps_per_period], "section {i}");
+        }
     }
 
     #[test]
