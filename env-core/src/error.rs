@@ -28,9 +28,22 @@ pub enum ModelError {
         /// What the value must satisfy.
         reason: String,
     },
+    /// A named option has a value outside its set of choices.
+    #[error("invalid option `{name}` = {value:?}: {reason}")]
+    InvalidChoice {
+        /// Option name.
+        name: String,
+        /// The rejected value.
+        value: String,
+        /// The valid choices.
+        reason: String,
+    },
     /// The linkage cannot be assembled (the loop does not close at some crank angle).
     #[error("four-bar linkage does not close: {0}")]
     Linkage(String),
+    /// An invalid terrain description.
+    #[error("invalid terrain: {0}")]
+    Terrain(String),
     /// The state became non-finite: the simulation blew up (step too large, or bad parameters).
     #[error("simulation diverged at t = {t:.6} s (non-finite {what})")]
     Diverged {
@@ -44,6 +57,9 @@ pub enum ModelError {
 impl ModelError {
     pub(crate) fn param(name: &str, value: f64, reason: &str) -> Self {
         Self::InvalidParam { name: name.to_owned(), value, reason: reason.to_owned() }
+    }
+    pub(crate) fn option_text(name: &str, value: &str, reason: &str) -> Self {
+        Self::InvalidChoice { name: name.to_owned(), value: value.to_owned(), reason: reason.to_owned() }
     }
     pub(crate) fn option(name: &str, value: f64, reason: &str) -> Self {
         Self::InvalidOption { name: name.to_owned(), value, reason: reason.to_owned() }

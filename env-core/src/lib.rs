@@ -22,6 +22,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod cantilever;
 pub mod contact;
 pub mod error;
 pub mod integrator;
@@ -30,6 +31,8 @@ pub mod math;
 pub mod pad;
 pub mod params;
 pub mod planar;
+pub mod terrain;
+pub mod water;
 
 pub use error::ModelError;
 
@@ -40,4 +43,5 @@ pub mod prelude {
     pub use crate::linkage::{LegKinematics, Linkage};
     pub use crate::params::Params;
     pub use crate::planar::{PlanarConfig, PlanarModel, PlanarRun, PlanarSummary};
+    pub use crate::terrain::{Surface, Terrain};
 }

@@ -166,6 +166,16 @@ define_params! {
     mu_k: NonNegative = 0.6;
     /// Regularised friction velocity scale v_s (m/s): F_t = −μ_k F_n tanh(v_t/v_s) (MODEL §4: 0.01).
     v_s: Positive = 0.01;
+    // ---- water (Eq. 14; MODEL §5) ----
+    /// Water density ρ (kg/m³).
+    rho_water: Positive = 1000.0;
+    /// Drag coefficient of a flat disk with an air cavity C_D* (Eq. 14: 0.707).
+    c_d_star: Positive = 0.707;
+    /// Drag coefficient of withdrawal through a sealed cavity, also used for the body (MODEL §5: 1.17).
+    c_d_withdraw: Positive = 1.17;
+    /// Cavity seal time coefficient: t_seal = this × √(r_f/g) (MODEL §5: 2.285, ≈ 0.10 s).
+    t_seal_coeff: Positive = 2.285;
+
     /// Stick constraint stabilisation rate (1/s) for the `paper` friction mode: a stuck point's
     /// drift from its anchor decays as a critically damped system at this rate (our choice).
     stick_rate: Positive = 200.0;

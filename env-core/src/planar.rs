@@ -27,6 +27,8 @@ use crate::linkage::{LegKinematics, Linkage};
 use crate::math::{Real, Vec2};
 use crate::pad::Pad;
 use crate::params::Params;
+use crate::terrain::{Surface, Terrain};
+use crate::water::{Cavity, Water};
 use std::cell::Cell;
 use std::f64::consts::{PI, TAU};
 
@@ -111,6 +113,14 @@ struct Eval {
     broke: [[Option<Real>; POINTS]; PAIRS],
     /// Undeflected pad direction φ of each pair (rad).
     phi: [Real; PAIRS],
+    /// Per pair: the pad is over water, and wet; Eq. 14's pressure on it (Pa).
+    over_water: [bool; PAIRS],
+    wet: [bool; PAIRS],
+    pressure: [Real; PAIRS],
+    /// Vertical water force on all legs (N).
+    lift: Real,
+    /// Submerged depth of the body box (m).
+    body_depth: Real,
 }
 
 /// The planar robot: validated parameters and everything derived from them.
@@ -121,6 +131,8 @@ pub struct PlanarModel {
     pad: Pad,
     friction: FrictionMode,
     mass: Real,
+    terrain: Terrain,
+    water: Water,
 }
 
 /// One evaluation context: the model with the run's crank speed and the stick states of the step.
@@ -129,6 +141,7 @@ struct Stepper<'a> {
     omega: Real,
     crank_phase0: Real,
     sticks: StickStates,
+    cavities: [Cavity; PAIRS],
     /// Set if a linkage evaluation failed (cannot happen for validated parameters).
     failed: Cell<bool>,
 }
@@ -174,6 +187,7 @@ impl Stepper<'_> {
         let mut acc0 = [[0.0; POINTS]; PAIRS];
         let mut c_tip = [0.0; PAIRS];
         let mut phis = [0.0; PAIRS];
+        let mut water_torque = [0.0; PAIRS];
 
         for j in 0..PAIRS {
             let k = self.kinematics(j, t);
@@ -182,10 +196,24 @@ impl Stepper<'_> {
             let dphi = -w * k.dphi;
             let pts = pad.points(hip + k.p, v_body - k.dp * w, k.phi, dphi, theta, dtheta);
             let points = [pts.t, pts.q, pts.p];
+            if m.terrain.surface_at(pts.p.0.x) == Surface::Water {
+                // Over water (MODEL §5): no ground contact; drag, support and slap on the pad.
+                let wf = m.water.pad_force(&pts, k.phi, dphi, theta, dtheta, self.cavities[j]);
+                out.over_water[j] = true;
+                out.wet[j] = wf.wet;
+                out.pressure[j] = wf.pressure;
+                out.lift += LEGS_PER_PAIR * wf.force.y;
+                out.pair_force[j] = wf.force * LEGS_PER_PAIR;
+                force += wf.force * LEGS_PER_PAIR;
+                water_torque[j] = wf.torque_q;
+            }
             for (i, &(pos, vel)) in points.iter().enumerate() {
                 out.point_x[j][i] = pos.x;
                 out.point_y[j][i] = pos.y;
                 out.point_vx[j][i] = vel.x;
+                if out.over_water[j] {
+                    continue;
+                }
                 let stiffness = if i == TIP { p.contact_a } else { p.contact_a * p.joint_contact };
                 let f_n = normal_force(-pos.y, vel.y, stiffness, p.contact_b);
                 normal[j][i] = f_n;
@@ -220,7 +248,8 @@ impl Stepper<'_> {
                 c_tip[j] = -link * s1;
             }
             let f_tip = Vec2::new(tangential[j][TIP], normal[j][TIP]);
-            pad_torque_free[j] = pad.angular_accel(k.phi, theta, dtheta, f_tip) * pad.inertia_eff;
+            pad_torque_free[j] =
+                pad.angular_accel(k.phi, theta, dtheta, f_tip) * pad.inertia_eff + water_torque[j];
             for i in 0..POINTS {
                 force += Vec2::new(tangential[j][i], normal[j][i]) * LEGS_PER_PAIR;
             }
@@ -237,7 +266,7 @@ impl Stepper<'_> {
                 &mut pad_torque_free,
                 force,
             );
-            force = Vec2::zeros();
+            force = (0..PAIRS).filter(|&j| out.over_water[j]).map(|j| out.pair_force[j]).sum();
             for j in 0..PAIRS {
                 for i in 0..POINTS {
                     force += Vec2::new(tangential[j][i], normal[j][i]) * LEGS_PER_PAIR;
@@ -251,8 +280,15 @@ impl Stepper<'_> {
             out.phi[j] = phis[j];
             out.deriv[4 + 2 * j] = x[5 + 2 * j];
             out.deriv[5 + 2 * j] = torque / pad.inertia_eff;
-            out.pair_force[j] =
-                (0..POINTS).map(|i| Vec2::new(tangential[j][i], normal[j][i]) * LEGS_PER_PAIR).sum();
+            if !out.over_water[j] {
+                out.pair_force[j] =
+                    (0..POINTS).map(|i| Vec2::new(tangential[j][i], normal[j][i]) * LEGS_PER_PAIR).sum();
+            }
+        }
+        if m.terrain.surface_at(x[0]) == Surface::Water {
+            let (f, depth) = m.water.body_force(x[1], v_body);
+            force += f;
+            out.body_depth = depth;
         }
         out.deriv[0] = x[2];
         out.deriv[1] = x[3];
@@ -395,6 +431,13 @@ pub struct PlanarSummary {
     pub max_abs_theta_t: Real,
     /// Fraction of steps with |θ_t| beyond the PRBM's validity (60°) on some pad.
     pub prbm_exceeded_fraction: Real,
+    /// Mean vertical water force on the legs over the window (N): the lift per cycle (0 on
+    /// ground).
+    pub mean_lift_n: Real,
+    /// Largest pressure D of Eq. 14 on a pad over the window (Pa) (0 on ground).
+    pub peak_pressure_pa: Real,
+    /// When the body touched the water (s): the robot sank and the run ended there.
+    pub sank_time_s: Option<Real>,
 }
 
 /// A simulated trajectory (one row per recorded step) and its summaries.
@@ -418,8 +461,12 @@ pub struct PlanarRun {
     pub fx: Vec<[Real; PAIRS]>,
     /// Vertical ground force of each pair on the body (N).
     pub fy: Vec<[Real; PAIRS]>,
-    /// Whether each pair touches the ground.
+    /// Whether each pair touches the ground (or, over water, is wet).
     pub contact: Vec<[bool; PAIRS]>,
+    /// Pressure D of Eq. 14 on each pair's pad (Pa; 0 out of water).
+    pub pressure: Vec<[Real; PAIRS]>,
+    /// Vertical water force on all legs (N).
+    pub lift: Vec<Real>,
     /// Mechanical energy (J): body kinetic and potential, pad spring, pad weight and contact
     /// spring energy. Conserved with the cranks still and damping and friction off.
     pub energy: Vec<Real>,
@@ -434,7 +481,20 @@ impl PlanarModel {
         let linkage = Linkage::new(&params);
         let pad = Pad::new(&params);
         let mass = params.body_mass();
-        Ok(Self { params, linkage, pad, friction, mass })
+        let water = Water::new(&params);
+        Ok(Self { params, linkage, pad, friction, mass, terrain: Terrain::default(), water })
+    }
+
+    /// The same robot on `terrain` (default: ground everywhere).
+    #[must_use]
+    pub fn with_terrain(mut self, terrain: Terrain) -> Self {
+        self.terrain = terrain;
+        self
+    }
+
+    /// The terrain the robot runs on.
+    pub fn terrain(&self) -> &Terrain {
+        &self.terrain
     }
 
     /// The model's parameters.
@@ -463,6 +523,7 @@ impl PlanarModel {
             omega: TAU * config.running_freq_hz,
             crank_phase0: config.crank_phase0,
             sticks: [[Stick::Free; POINTS]; PAIRS],
+            cavities: [Cavity::Dry; PAIRS],
             failed: Cell::new(false),
         }
     }
@@ -551,6 +612,7 @@ impl PlanarModel {
                 out.push(*x);
             }
             step += 1;
+            true
         })?;
         Ok(out)
     }
@@ -562,7 +624,7 @@ impl PlanarModel {
         config: &PlanarConfig,
         x0: [Real; STATE_LEN],
         n_steps: usize,
-        mut visit: impl FnMut(Real, &[Real; STATE_LEN], &Eval),
+        mut visit: impl FnMut(Real, &[Real; STATE_LEN], &Eval) -> bool,
     ) -> Result<[Real; STATE_LEN], ModelError> {
         Self::check(config)?;
         if let Some(i) = x0.iter().position(|v| !v.is_finite()) {
@@ -574,11 +636,16 @@ impl PlanarModel {
         for step in 0..=n_steps {
             let t = step as Real * dt;
             let mut ev = stepper.eval(t, &x);
-            if self.friction == FrictionMode::Paper && update_sticks(&mut stepper.sticks, &ev) {
+            let mut changed = self.friction == FrictionMode::Paper && update_sticks(&mut stepper.sticks, &ev);
+            for (cavity, &wet) in stepper.cavities.iter_mut().zip(&ev.wet) {
+                let next = cavity.advance(wet, t, self.water.t_seal);
+                changed |= next != *cavity;
+                *cavity = next;
+            }
+            if changed {
                 ev = stepper.eval(t, &x);
             }
-            visit(t, &x, &ev);
-            if step == n_steps {
+            if !visit(t, &x, &ev) || step == n_steps {
                 break;
             }
             x = rk4_step_with_k1(&stepper, t, &x, &ev.deriv, dt);
@@ -652,6 +719,9 @@ struct Recorder {
     force: Vec<[Vec2; PAIRS]>,
     contact: Vec<[bool; PAIRS]>,
     energy: Vec<Real>,
+    pressure: Vec<[Real; PAIRS]>,
+    lift: Vec<Real>,
+    sank_at: Option<Real>,
 }
 
 impl Recorder {
@@ -663,10 +733,15 @@ impl Recorder {
             force: Vec::with_capacity(n),
             contact: Vec::with_capacity(n),
             energy: Vec::with_capacity(n),
+            pressure: Vec::with_capacity(n),
+            lift: Vec::with_capacity(n),
+            sank_at: None,
         }
     }
 
-    fn push(&mut self, model: &PlanarModel, t: Real, x: &[Real; STATE_LEN], ev: &Eval) {
+    /// Record one step; returns false once the robot has sunk (its body touches the water),
+    /// which ends the run.
+    fn push(&mut self, model: &PlanarModel, t: Real, x: &[Real; STATE_LEN], ev: &Eval) -> bool {
         let p = &model.params;
         let pad = &model.pad;
         let mut e = 0.5 * model.mass * (x[2] * x[2] + x[3] * x[3]) + model.mass * p.gravity * x[1];
@@ -676,6 +751,7 @@ impl Recorder {
                 + pad.elastic_energy(th)
                 + pad.weight_potential(ev.phi[j], th)
                 + (0..POINTS)
+                    .filter(|_| !ev.over_water[j])
                     .map(|i| {
                         let a = if i == TIP { p.contact_a } else { p.contact_a * p.joint_contact };
                         normal_energy(-ev.point_y[j][i], a)
@@ -687,8 +763,15 @@ impl Recorder {
         self.state.push(*x);
         self.phi.push(ev.phi);
         self.force.push(ev.pair_force);
-        self.contact.push([0, 1].map(|j| ev.touching[j].iter().any(|&c| c)));
+        self.contact.push([0, 1].map(|j| ev.touching[j].iter().any(|&c| c) || ev.wet[j]));
         self.energy.push(e);
+        self.pressure.push(ev.pressure);
+        self.lift.push(ev.lift);
+        if ev.body_depth > 0.0 {
+            self.sank_at = Some(t);
+            return false;
+        }
+        true
     }
 
     /// Stroboscopic section samples X_i = [y, ẏ, θ_t,0, θ̇_t,0, θ_t,1, θ̇_t,1] every period.
@@ -705,6 +788,8 @@ impl Recorder {
         let steady = steady_state_index(&sections).map(|i| i as Real * spp as Real * dt);
         // Window: whole periods from the steady time (or half the run) to the end.
         let (start, end) = match (n - 1).checked_div(spp) {
+            // A robot that sank is summarised over its whole (short) run.
+            Some(periods) if self.sank_at.is_some() => (0, periods.max(1) * spp),
             Some(periods) => {
                 let first = match steady {
                     Some(ts) => (ts / (spp as Real * dt)).round() as usize,
@@ -729,7 +814,14 @@ impl Recorder {
         let max_abs_theta_t = self.state.iter().map(|s| s[4].abs().max(s[6].abs())).fold(0.0, Real::max);
         let limit = 60f64.to_radians();
         let exceeded = self.state.iter().filter(|s| s[4].abs() > limit || s[6].abs() > limit).count();
+        let window_rows = start..end.max(start + 1).min(n);
+        let mean_lift = self.lift[window_rows.clone()].iter().sum::<Real>() / window_rows.len() as Real;
+        let peak_pressure =
+            self.pressure[window_rows].iter().flat_map(|p| p.iter().copied()).fold(0.0, Real::max);
         PlanarSummary {
+            mean_lift_n: mean_lift,
+            peak_pressure_pa: peak_pressure,
+            sank_time_s: self.sank_at,
             distance_per_step_m: distance_per_step,
             mean_speed_m_s: mean_speed,
             contact_fraction: contact as Real / (PAIRS as Real * span),
@@ -769,6 +861,8 @@ impl Recorder {
             fy: pick(&|i| self.force[i].map(|f| f.y)),
             contact: idx.iter().map(|&i| self.contact[i]).collect(),
             energy: idx.iter().map(|&i| self.energy[i]).collect(),
+            pressure: pick(&|i| self.pressure[i]),
+            lift: idx.iter().map(|&i| self.lift[i]).collect(),
             summary,
         }
     }

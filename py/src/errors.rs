@@ -15,8 +15,8 @@ pub fn to_py(err: ModelError) -> PyErr {
     Python::attach(|py| {
         let name = match &err {
             ModelError::InvalidParam { .. } | ModelError::UnknownParam(_) => "InvalidParameterError",
-            ModelError::InvalidOption { .. } => "InvalidParameterError",
-            ModelError::Linkage(_) => "InvalidParameterError",
+            ModelError::InvalidOption { .. } | ModelError::InvalidChoice { .. } => "InvalidParameterError",
+            ModelError::Linkage(_) | ModelError::Terrain(_) => "InvalidParameterError",
             ModelError::Diverged { .. } => "SimulationDivergedError",
         };
         match class(py, name) {

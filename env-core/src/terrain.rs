@@ -1,0 +1,165 @@
+//! The terrain: segments along x of level ground or water, both with their surface at height 0
+//! (y = 0 in the planar model, z = 0 in the spatial one). Owns the description (`ground`,
+//! `water`, or a list of `(kind, length)` segments starting at x = 0) and the queries the models
+//! make: the surface under a point, and the distance to the next transition and its kind.
+//!
+//! Before the first segment the first kind extends to −∞; after the last, the last kind extends
+//! to +∞ (a track's "end" is [`Terrain::length`]).
+
+use crate::error::ModelError;
+use crate::math::Real;
+
+/// What a point of the surface is made of.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Surface {
+    /// Level ground with the Params friction law (Eqs. 8–10).
+    Ground,
+    /// Water (Eq. 14, MODEL §5).
+    Water,
+}
+
+impl Surface {
+    /// Lower-case name (`"ground"` or `"water"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Surface::Ground => "ground",
+            Surface::Water => "water",
+        }
+    }
+}
+
+impl std::str::FromStr for Surface {
+    type Err = ModelError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "ground" => Ok(Surface::Ground),
+            "water" => Ok(Surface::Water),
+            other => {
+                Err(ModelError::Terrain(format!("unknown surface `{other}` (expected ground or water)")))
+            }
+        }
+    }
+}
+
+/// One stretch of the track.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment {
+    /// Its surface.
+    pub surface: Surface,
+    /// Where it starts (m).
+    pub start: Real,
+    /// Where it ends (m).
+    pub end: Real,
+}
+
+/// Segments along x from x = 0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Terrain {
+    segments: Vec<Segment>,
+}
+
+impl Default for Terrain {
+    fn default() -> Self {
+        Self::uniform(Surface::Ground)
+    }
+}
+
+impl Terrain {
+    /// One surface everywhere.
+    pub fn uniform(surface: Surface) -> Self {
+        Self { segments: vec![Segment { surface, start: 0.0, end: Real::INFINITY }] }
+    }
+
+    /// Consecutive segments `(surface, length_m)` from x = 0; adjacent segments of the same
+    /// kind merge. Lengths must be finite and > 0.
+    pub fn from_segments(parts: &[(Surface, Real)]) -> Result<Self, ModelError> {
+        if parts.is_empty() {
+            return Err(ModelError::Terrain("a terrain needs at least one segment".into()));
+        }
+        let mut segments: Vec<Segment> = Vec::with_capacity(parts.len());
+        let mut x = 0.0;
+        for (i, &(surface, length)) in parts.iter().enumerate() {
+            if !(length.is_finite() && length > 0.0) {
+                return Err(ModelError::Terrain(format!(
+                    "segment {i} has length {length}; it must be finite and > 0"
+                )));
+            }
+            match segments.last_mut() {
+                Some(last) if last.surface == surface => last.end += length,
+                _ => segments.push(Segment { surface, start: x, end: x + length }),
+            }
+            x += length;
+        }
+        Ok(Self { segments })
+    }
+
+    /// The segments, in order.
+    pub fn segments(&self) -> &[Segment] {
+        &self.segments
+    }
+
+    /// End of the last segment (m); +∞ for a uniform terrain.
+    pub fn length(&self) -> Real {
+        self.segments.last().map_or(Real::INFINITY, |s| s.end)
+    }
+
+    fn index_at(&self, x: Real) -> usize {
+        // Segments are few (a handful): a linear scan beats a binary search here.
+        self.segments.iter().position(|s| x < s.end).unwrap_or(self.segments.len() - 1)
+    }
+
+    /// The surface under the point at `x` (m).
+    #[inline]
+    pub fn surface_at(&self, x: Real) -> Surface {
+        if self.segments.len() == 1 {
+            return self.segments[0].surface;
+        }
+        self.segments[self.index_at(x)].surface
+    }
+
+    /// Distance (m) from `x` to the next change of surface ahead (+x) and the surface after it,
+    /// or `None` if the surface does not change ahead.
+    pub fn next_transition(&self, x: Real) -> Option<(Real, Surface)> {
+        let i = self.index_at(x);
+        let next = self.segments.get(i + 1)?;
+        Some(((self.segments[i].end - x).max(0.0), next.surface))
+    }
+
+    /// Whether any segment is water.
+    pub fn has_water(&self) -> bool {
+        self.segments.iter().any(|s| s.surface == Surface::Water)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn queries_on_a_mixed_track() {
+        let t =
+            Terrain::from_segments(&[(Surface::Ground, 1.0), (Surface::Water, 2.0), (Surface::Ground, 0.5)])
+                .unwrap();
+        assert_eq!(t.length(), 3.5);
+        assert_eq!(t.surface_at(-1.0), Surface::Ground);
+        assert_eq!(t.surface_at(0.99), Surface::Ground);
+        assert_eq!(t.surface_at(1.0), Surface::Water);
+        assert_eq!(t.surface_at(2.9), Surface::Water);
+        assert_eq!(t.surface_at(10.0), Surface::Ground);
+        let (d, s) = t.next_transition(0.25).unwrap();
+        assert!((d - 0.75).abs() < 1e-12 && s == Surface::Water);
+        let (d, s) = t.next_transition(1.5).unwrap();
+        assert!((d - 1.5).abs() < 1e-12 && s == Surface::Ground);
+        assert_eq!(t.next_transition(3.2), None);
+    }
+
+    #[test]
+    fn same_kind_segments_merge_and_bad_lengths_fail() {
+        let t = Terrain::from_segments(&[(Surface::Water, 1.0), (Surface::Water, 2.0)]).unwrap();
+        assert_eq!(t.segments().len(), 1);
+        assert!(Terrain::from_segments(&[(Surface::Water, -1.0)]).is_err());
+        assert!(Terrain::from_segments(&[(Surface::Water, f64::NAN)]).is_err());
+        assert!(Terrain::from_segments(&[]).is_err());
+        assert!("lava".parse::<Surface>().is_err());
+    }
+}
