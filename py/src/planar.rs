@@ -33,6 +33,20 @@ fn rows<'py, T: numpy::Element + Copy, const N: usize>(
         .into_pyarray(py)
 }
 
+/// A terrain from `[(kind, length_m), ...]`; one segment of infinite length is a uniform
+/// surface; `None` is ground everywhere.
+pub fn terrain_from(parts: Option<Vec<(String, f64)>>) -> PyResult<Terrain> {
+    let Some(parts) = parts else { return Ok(Terrain::default()) };
+    let mut segs = Vec::with_capacity(parts.len());
+    for (kind, length) in &parts {
+        segs.push((kind.parse::<Surface>().py_err()?, *length));
+    }
+    match segs[..] {
+        [(surface, length)] if length == f64::INFINITY => Ok(Terrain::uniform(surface)),
+        _ => Terrain::from_segments(&segs).py_err(),
+    }
+}
+
 /// Leg kinematics at each crank angle θ2 (rad): P, dP/dθ2, d²P/dθ2² (n×2), φ and its
 /// derivatives (n), crank pin A and rocker pin B (n×2), in the leg frame.
 #[pyfunction]
@@ -71,7 +85,7 @@ pub fn leg_kinematics<'py>(
 /// Run the planar model; returns arrays (`t`, `state` n×8, per-pair n×2 `crank_angle`,
 /// `leg_orientation`, `theta_ct`, `fx`, `fy`, `contact`, and `energy`) plus summaries.
 #[pyfunction]
-#[pyo3(signature = (params, friction, running_freq_hz, duration_s, dt_s, crank_phase0, initial_clearance_m, record_every))]
+#[pyo3(signature = (params, friction, running_freq_hz, duration_s, dt_s, crank_phase0, initial_clearance_m, record_every, terrain=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn planar_simulate<'py>(
     py: Python<'py>,
@@ -83,8 +97,10 @@ pub fn planar_simulate<'py>(
     crank_phase0: f64,
     initial_clearance_m: f64,
     record_every: usize,
+    terrain: Option<Vec<(String, f64)>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let p = params_from(Some(params))?;
+    let terrain = terrain_from(terrain)?;
     let mode: FrictionMode = friction.parse().map_err(pyo3::exceptions::PyValueError::new_err)?;
     let config = PlanarConfig {
         running_freq_hz,
@@ -96,7 +112,7 @@ pub fn planar_simulate<'py>(
         ..PlanarConfig::default()
     };
     let used = p.clone();
-    let run = py.detach(move || PlanarModel::new(p, mode)?.run(&config)).py_err()?;
+    let run = py.detach(move || PlanarModel::new(p, mode)?.with_terrain(terrain).run(&config)).py_err()?;
     let s = &run.summary;
     let d = PyDict::new(py);
     d.set_item("dt", run.dt_s)?;
@@ -119,6 +135,11 @@ pub fn planar_simulate<'py>(
     d.set_item("window_end", s.window_end_s)?;
     d.set_item("max_abs_theta_t", s.max_abs_theta_t)?;
     d.set_item("prbm_exceeded_fraction", s.prbm_exceeded_fraction)?;
+    d.set_item("mean_lift", s.mean_lift_n)?;
+    d.set_item("peak_pressure", s.peak_pressure_pa)?;
+    d.set_item("sank_time", s.sank_time_s)?;
+    d.set_item("pressure", rows(py, &run.pressure))?;
+    d.set_item("lift", PyArray1::from_vec(py, run.lift))?;
     d.set_item("params", used.to_pairs().into_iter().collect::<HashMap<_, _>>())?;
     Ok(d)
 }

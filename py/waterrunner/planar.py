@@ -11,6 +11,7 @@ True
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from numbers import Real
 
@@ -19,7 +20,7 @@ import numpy as np
 from waterrunner import _core
 from waterrunner.errors import InvalidParameterError
 
-__all__ = ["FRICTION_MODES", "PlanarResult", "simulate"]
+__all__ = ["FRICTION_MODES", "PlanarResult", "Terrain", "simulate", "terrain_segments"]
 
 #: Friction laws of the ground: the paper's stick/slip (Eqs. 9-10) or regularised Coulomb.
 FRICTION_MODES = ("paper", "regularized")
@@ -84,12 +85,34 @@ class PlanarResult:
     """Largest |θ_t| of the run (rad)."""
     prbm_exceeded_fraction: float
     """Fraction of steps with some |θ_t| > 60°, beyond the PRBM's validity."""
+    pressure: np.ndarray
+    """Pressure D of Eq. 14 on each pair's pad (Pa); 0 out of the water."""
+    lift: np.ndarray
+    """Vertical water force on all four legs (N)."""
+    mean_lift: float
+    """Mean water lift on the legs over the summary window (N): the lift per cycle."""
+    peak_pressure: float
+    """Largest pressure D on a pad over the window (Pa): Fig. 10's load."""
+    sank_time: float | None
+    """When the body met the water (s), ending the run; None if it stayed up."""
     params: dict[str, float] = field(repr=False)
     """Every parameter value the run used."""
     friction: str = "regularized"
     """Friction mode of the run."""
     running_freq_hz: float = 0.0
     """Crank frequency (Hz)."""
+
+    @property
+    def sank(self) -> bool:
+        """Whether the robot sank (its body met the water)."""
+        return self.sank_time is not None
+
+    @property
+    def lift_to_weight(self) -> float:
+        """Mean water lift over the robot's weight M g."""
+        p = self.params
+        mass = p["robot_mass"] + 4 * p["gamma"] * p["pad_mass"]
+        return self.mean_lift / (mass * p["gravity"])
 
 
 def _number(
@@ -106,6 +129,36 @@ def _number(
     return v
 
 
+Terrain = str | Sequence[tuple[str, float]]
+"""``"ground"``, ``"water"``, or segments ``[(kind, length_m), ...]`` along x from x = 0."""
+
+
+def terrain_segments(terrain: Terrain) -> list[tuple[str, float]] | None:
+    """Validate a terrain description and convert it for the core (``None`` = ground)."""
+    if isinstance(terrain, str):
+        if terrain == "ground":
+            return None
+        if terrain == "water":
+            return [("water", math.inf)]
+        raise InvalidParameterError(
+            f"terrain must be 'ground', 'water' or a list of (kind, length) segments, got {terrain!r}"
+        )
+    try:
+        parts = [(str(kind), float(length)) for kind, length in terrain]
+    except (TypeError, ValueError) as err:
+        raise InvalidParameterError(
+            f"terrain must be 'ground', 'water' or a list of (kind, length) segments: {err}"
+        ) from None
+    for kind, length in parts:
+        if kind not in ("ground", "water"):
+            raise InvalidParameterError(f"terrain segment kind must be ground or water, got {kind!r}")
+        if not (math.isfinite(length) and length > 0):
+            raise InvalidParameterError(f"terrain segment length must be > 0, got {length}")
+    if not parts:
+        raise InvalidParameterError("terrain needs at least one segment")
+    return parts
+
+
 def simulate(
     ei: float,
     freq_hz: float,
@@ -114,6 +167,7 @@ def simulate(
     friction: str = "regularized",
     dt: float | None = None,
     *,
+    terrain: Terrain = "ground",
     crank_phase0: float = 0.0,
     initial_clearance: float = 0.0,
     record_every: int = 1,
@@ -127,6 +181,8 @@ def simulate(
         k_d: PRBM joint damping K_d (N m s/rad).
         duration: Simulated time (s).
         friction: ``"regularized"`` (smooth Coulomb, default) or ``"paper"`` (stick/slip).
+        terrain: ``"ground"``, ``"water"`` or ``[(kind, length_m), ...]`` from x = 0; the planar
+            robot's legs meet a transition at their foot joint's x.
         dt: Largest integration step (s); default from the convergence study (README).
         crank_phase0: Crank angle of pair 0 at t = 0 (rad, counter-clockwise from forward).
         initial_clearance: Height of the lowest contact point above the ground at t = 0 (m).
@@ -157,8 +213,17 @@ def simulate(
         if name not in known:
             raise InvalidParameterError(f"unknown parameter {name!r}")
         overrides[name] = _number(name, value)
+    segments = terrain_segments(terrain)
     raw = _core.planar_simulate(
-        overrides, friction, freq_hz, duration, dt, crank_phase0, initial_clearance, record_every
+        overrides,
+        friction,
+        freq_hz,
+        duration,
+        dt,
+        crank_phase0,
+        initial_clearance,
+        record_every,
+        segments,
     )
     state = raw.pop("state")
     return PlanarResult(
