@@ -141,7 +141,8 @@ def terrain_segments(terrain: Terrain) -> list[tuple[str, float]] | None:
         if terrain == "water":
             return [("water", math.inf)]
         raise InvalidParameterError(
-            f"terrain must be 'ground', 'water' or a list of (kind, length) segments, got {terrain!r}"
+            "terrain must be 'ground', 'water' or a list of (kind, length) segments, "
+            f"got {terrain!r}"
         )
     try:
         parts = [(str(kind), float(length)) for kind, length in terrain]
@@ -151,7 +152,9 @@ def terrain_segments(terrain: Terrain) -> list[tuple[str, float]] | None:
         ) from None
     for kind, length in parts:
         if kind not in ("ground", "water"):
-            raise InvalidParameterError(f"terrain segment kind must be ground or water, got {kind!r}")
+            raise InvalidParameterError(
+                f"terrain segment kind must be ground or water, got {kind!r}"
+            )
         if not (math.isfinite(length) and length > 0):
             raise InvalidParameterError(f"terrain segment length must be > 0, got {length}")
     if not parts:
