@@ -25,10 +25,12 @@
 pub mod cantilever;
 pub mod contact;
 pub mod error;
+pub mod footpad;
 pub mod integrator;
 pub mod linkage;
 pub mod math;
 pub mod pad;
+pub mod parallel;
 pub mod params;
 pub mod planar;
 pub mod terrain;

@@ -4,6 +4,7 @@
 
 mod errors;
 mod planar;
+mod water;
 
 use pyo3::prelude::*;
 
@@ -12,6 +13,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(planar::default_params, m)?)?;
     m.add_function(wrap_pyfunction!(planar::leg_kinematics, m)?)?;
     m.add_function(wrap_pyfunction!(planar::planar_simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(water::projected_length_ratio, m)?)?;
+    m.add_function(wrap_pyfunction!(water::distance_per_step_grid, m)?)?;
+    m.add_function(wrap_pyfunction!(water::peak_pressures, m)?)?;
+    m.add_function(wrap_pyfunction!(water::footpad_cost, m)?)?;
+    m.add_function(wrap_pyfunction!(water::min_running_frequency, m)?)?;
     m.add("PLANAR_DEFAULT_DT", env_core::planar::PlanarConfig::DEFAULT_DT_S)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

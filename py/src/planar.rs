@@ -14,7 +14,7 @@ pub fn default_params() -> HashMap<&'static str, f64> {
     Params::default().to_pairs().into_iter().collect()
 }
 
-fn params_from(overrides: Option<HashMap<String, f64>>) -> PyResult<Params> {
+pub fn params_from(overrides: Option<HashMap<String, f64>>) -> PyResult<Params> {
     let mut p = Params::default();
     for (name, value) in overrides.unwrap_or_default() {
         p.set(&name, value).py_err()?;

@@ -1,0 +1,107 @@
+//! Bindings of the water studies: the cantilever of Fig. 10, the footpad cost Ψ (Eq. 15) and
+//! its sweeps, and the minimum running frequency on water.
+
+use crate::errors::IntoPyResult;
+use crate::planar::params_from;
+use env_core::cantilever::{self, Load};
+use env_core::footpad::{self, FootpadStudy};
+use env_core::prelude::*;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::collections::HashMap;
+
+/// Projected length ratio l_d/l0 of a cantilever under a uniform pressure (Fig. 10).
+#[pyfunction]
+#[pyo3(signature = (ei, pressure_pa, length, width, load))]
+pub fn projected_length_ratio(
+    ei: f64,
+    pressure_pa: f64,
+    length: f64,
+    width: f64,
+    load: &str,
+) -> PyResult<f64> {
+    let load: Load = load.parse().py_err()?;
+    cantilever::projected_length_ratio(ei, pressure_pa, length, width, load).py_err()
+}
+
+/// Distance per step (m) on ground, `[ei][freq]`, computed in parallel.
+#[pyfunction]
+#[pyo3(signature = (params, friction, ei_values, freqs_hz, duration_s))]
+pub fn distance_per_step_grid(
+    py: Python<'_>,
+    params: HashMap<String, f64>,
+    friction: &str,
+    ei_values: Vec<f64>,
+    freqs_hz: Vec<f64>,
+    duration_s: f64,
+) -> PyResult<Vec<Vec<f64>>> {
+    let p = params_from(Some(params))?;
+    let mode: FrictionMode = friction.parse().map_err(pyo3::exceptions::PyValueError::new_err)?;
+    py.detach(|| footpad::distance_per_step_grid(&p, mode, &ei_values, &freqs_hz, duration_s)).py_err()
+}
+
+/// Peak pad pressure (Pa) on water at each frequency, for a pad of rigidity `pressure_ei`.
+#[pyfunction]
+#[pyo3(signature = (params, freqs_hz, duration_s, pressure_ei))]
+pub fn peak_pressures(
+    py: Python<'_>,
+    params: HashMap<String, f64>,
+    freqs_hz: Vec<f64>,
+    duration_s: f64,
+    pressure_ei: f64,
+) -> PyResult<Vec<f64>> {
+    let p = params_from(Some(params))?;
+    py.detach(|| footpad::peak_pressures(&p, &freqs_hz, duration_s, pressure_ei)).py_err()
+}
+
+/// Ψ's terms for each EI (Eq. 15) as a dict of lists.
+#[pyfunction]
+#[pyo3(signature = (params, ei_values, ground_freqs_hz, water_freqs_hz, ground_duration_s, water_duration_s, pressure_ei, friction))]
+#[allow(clippy::too_many_arguments)]
+pub fn footpad_cost<'py>(
+    py: Python<'py>,
+    params: HashMap<String, f64>,
+    ei_values: Vec<f64>,
+    ground_freqs_hz: Vec<f64>,
+    water_freqs_hz: Vec<f64>,
+    ground_duration_s: f64,
+    water_duration_s: f64,
+    pressure_ei: f64,
+    friction: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let p = params_from(Some(params))?;
+    let friction: FrictionMode = friction.parse().map_err(pyo3::exceptions::PyValueError::new_err)?;
+    let study = FootpadStudy {
+        ground_freqs_hz,
+        water_freqs_hz,
+        ground_duration_s,
+        water_duration_s,
+        pressure_ei,
+        friction,
+    };
+    let c = py.detach(|| footpad::footpad_cost(&p, &ei_values, &study)).py_err()?;
+    let d = PyDict::new(py);
+    d.set_item("ei", c.ei)?;
+    d.set_item("distance_per_step", c.distance_per_step)?;
+    d.set_item("s_max", c.s_max)?;
+    d.set_item("peak_pressure", c.peak_pressure)?;
+    d.set_item("length_ratio", c.length_ratio)?;
+    d.set_item("water_term", c.water_term)?;
+    d.set_item("ground_term", c.ground_term)?;
+    Ok(d)
+}
+
+/// Lowest crank frequency (Hz) at which the planar robot stays up on water, or None.
+#[pyfunction]
+#[pyo3(signature = (params, lo_hz, hi_hz, tol_hz, duration_s))]
+pub fn min_running_frequency(
+    py: Python<'_>,
+    params: HashMap<String, f64>,
+    lo_hz: f64,
+    hi_hz: f64,
+    tol_hz: f64,
+    duration_s: f64,
+) -> PyResult<Option<f64>> {
+    let p = params_from(Some(params))?;
+    py.detach(|| footpad::min_running_frequency(&p, lo_hz, hi_hz, tol_hz, duration_s)).py_err()
+}
