@@ -29,10 +29,12 @@ pub mod footpad;
 pub mod integrator;
 pub mod linkage;
 pub mod math;
+pub mod motor;
 pub mod pad;
 pub mod parallel;
 pub mod params;
 pub mod planar;
+pub mod spatial;
 pub mod terrain;
 pub mod water;
 

@@ -23,3 +23,12 @@ pub fn dir_perp(a: Real) -> Vec2 {
 pub fn cross(a: Vec2, b: Vec2) -> Real {
     a.x * b.y - a.y * b.x
 }
+
+/// A 3-D vector: x forward, y left, z up (spatial model).
+pub type Vec3 = nalgebra::Vector3<Real>;
+
+/// A 3×3 matrix (rotations, inertia).
+pub type Mat3 = nalgebra::Matrix3<Real>;
+
+/// A quaternion (coordinates [i, j, k, w]).
+pub type Quat = nalgebra::Quaternion<Real>;

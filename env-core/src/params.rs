@@ -176,6 +176,18 @@ define_params! {
     /// Cavity seal time coefficient: t_seal = this × √(r_f/g) (MODEL §5: 2.285, ≈ 0.10 s).
     t_seal_coeff: Positive = 2.285;
 
+    // ---- motors (MODEL §9) ----
+    /// Highest crank frequency a motor reaches (Hz); cranks turn one way only (MODEL §9: 15).
+    motor_max_freq_hz: Positive = 15.0;
+    /// Largest crank angular acceleration (rad/s²) (our choice: 0 → 15 Hz in 0.1 s).
+    motor_max_accel: Positive = 942.0;
+    /// Phase-tracking gain of the crank controller (1/s): speed command = 2πf + gain × phase error
+    /// (our choice).
+    phase_gain: NonNegative = 20.0;
+    /// Speed-tracking gain (1/s): acceleration = gain × speed error, within ±`motor_max_accel`
+    /// (our choice).
+    speed_gain: Positive = 100.0;
+
     /// Stick constraint stabilisation rate (1/s) for the `paper` friction mode: a stuck point's
     /// drift from its anchor decays as a critically damped system at this rate (our choice).
     stick_rate: Positive = 200.0;

@@ -137,6 +137,48 @@ impl Water {
         }
     }
 
+    /// Force (N) along a wetted element's upward normal n: stroke drag, hydrostatic support
+    /// (cavity open) or withdrawal drag (sealed), for an element of area `area` (m²) at depth
+    /// `depth` (m) moving at `u_n` = v·n (m/s). Shared by every geometry (pads, tail).
+    #[inline]
+    pub fn sample_push(&self, depth: Real, u_n: Real, area: Real, open: bool) -> Real {
+        let mut push = 0.0;
+        if u_n < 0.0 {
+            push += self.c_d_star * 0.5 * self.rho * u_n * u_n * area;
+        }
+        if open {
+            push += self.c_d_star * self.rho * self.g * depth * area;
+        } else if u_n > 0.0 {
+            push -= self.c_d_withdraw * 0.5 * self.rho * u_n * u_n * area;
+        }
+        push
+    }
+
+    /// Slap force (N) along n of a pad entering at `u_n` = v·n < 0 (0 otherwise).
+    #[inline]
+    pub fn slap_push(&self, u_n: Real) -> Real {
+        if u_n < 0.0 {
+            8.0 / 3.0 * self.rho * self.r_f * self.r_f * u_n * u_n
+        } else {
+            0.0
+        }
+    }
+
+    /// The sample points of a pad: (distance from P along the pad (m), area (m²)).
+    pub fn samples(&self) -> &[(Real, Real); SAMPLES] {
+        &self.samples
+    }
+
+    /// Length of the rigid stub P→Q (m).
+    pub fn stub(&self) -> Real {
+        self.stub
+    }
+
+    /// Footpad radius r_f (m).
+    pub fn r_f(&self) -> Real {
+        self.r_f
+    }
+
     /// Forces on a pad with contact points `pts` (world frame), undeflected direction `phi`
     /// turning at `dphi` (rad/s), deflection `theta_t` at rate `dtheta_t`, in cavity state `cavity`.
     pub fn pad_force(
@@ -171,16 +213,7 @@ impl Water {
             }
             out.wet = true;
             deepest = deepest.max(depth);
-            let u_n = vel.dot(&n);
-            let mut push = 0.0; // along +n (N)
-            if u_n < 0.0 {
-                push += self.c_d_star * 0.5 * self.rho * u_n * u_n * area;
-            }
-            if open {
-                push += self.c_d_star * self.rho * self.g * depth * area;
-            } else if u_n > 0.0 {
-                push -= self.c_d_withdraw * 0.5 * self.rho * u_n * u_n * area;
-            }
+            let push = self.sample_push(depth, vel.dot(&n), area, open);
             pressure_force += push.max(0.0);
             wet_area += area;
             let f = n * push;
@@ -196,12 +229,9 @@ impl Water {
         if open && deepest < 0.5 * self.r_f {
             let centre = 0.5 * self.link;
             let v_c = vq + w_link * centre;
-            let u_n = v_c.dot(&n_link);
-            if u_n < 0.0 {
-                let f = n_link * (8.0 / 3.0 * self.rho * self.r_f * self.r_f * u_n * u_n);
-                out.force += f;
-                out.torque_q += cross(e_link * centre, f);
-            }
+            let f = n_link * self.slap_push(v_c.dot(&n_link));
+            out.force += f;
+            out.torque_q += cross(e_link * centre, f);
         }
         out.pressure = if wet_area > 0.0 { pressure_force / wet_area } else { 0.0 };
         out

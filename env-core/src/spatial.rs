@@ -1,0 +1,627 @@
+//! The spatial robot (MODEL §9): a 6-DoF rigid body carrying four legs whose cranks are driven
+//! independently by the phase controller of [`crate::motor`], a passive tail with its pad, and the
+//! body box, on a [`Terrain`] of ground and water. Owns the state layout, the equations of
+//! motion and one physics step; batching, observations and rewards live in [`crate::batch`].
+//!
+//! Every leg is the planar model's leg — the same linkage, PRBM pad, contact law and water
+//! forces — mounted in the body's sagittal (x–z) plane at its hip: crank axes at x = ±l6/2,
+//! y = ±w/2, z = −h_COM. Forces act on the body at the points where they arise. Decisions where
+//! MODEL.md is silent:
+//! - Friction is the regularised law in 3-D: F_t = −μ_k F_n tanh(|v_t|/v_s) v_t/|v_t| (the
+//!   `paper` stick/slip mode is planar only).
+//! - The tail pad is rigid: a disk of radius r_t at the rod's end, touching ground as a point
+//!   and water as a horizontal disk (stroke drag and hydrostatic support, no slap or cavity
+//!   seal).
+//! - The body box (0.30 × 0.125 × 0.03 m, from l_COM behind to l7 ahead of the COM) touches the
+//!   ground at its eight corners; on water it gets buoyancy and drag at the COM, and the robot
+//!   has sunk once the box meets the water (as in the planar model).
+//! - Locked mode (rotations and lateral motion frozen) with a trot is the planar model.
+
+use crate::contact::normal_force;
+use crate::error::ModelError;
+use crate::integrator::{rk4_step_with_k1, OdeSystem};
+use crate::linkage::Linkage;
+use crate::math::{cross, dir, dir_perp, Mat3, Quat, Real, Vec2, Vec3};
+use crate::motor::{Crank, PhaseController};
+use crate::pad::Pad;
+use crate::params::Params;
+use crate::terrain::{Surface, Terrain};
+use crate::water::{Cavity, Water};
+use nalgebra::UnitQuaternion;
+use std::f64::consts::{PI, TAU};
+
+/// Legs, in the order FL, FR, HL, HR (front/hind, left/right).
+pub const LEGS: usize = 4;
+/// Leg names in state order.
+pub const LEG_NAMES: [&str; LEGS] = ["FL", "FR", "HL", "HR"];
+/// Pads with a cavity state: the four feet and the tail.
+pub const PADS: usize = LEGS + 1;
+/// State length: position (3), orientation quaternion [i, j, k, w] (4), world linear velocity
+/// (3), body angular velocity (3), pad deflections θ_t (4) and rates θ̇_t (4).
+pub const STATE_LEN: usize = 21;
+
+/// Offsets into the state vector.
+pub mod idx {
+    /// Position (m), world.
+    pub const POS: usize = 0;
+    /// Orientation quaternion [i, j, k, w].
+    pub const QUAT: usize = 3;
+    /// Linear velocity (m/s), world.
+    pub const VEL: usize = 7;
+    /// Angular velocity (rad/s), body frame.
+    pub const OMEGA: usize = 10;
+    /// Pad deflections θ_t (rad).
+    pub const THETA: usize = 13;
+    /// Pad deflection rates θ̇_t (rad/s).
+    pub const DTHETA: usize = 17;
+}
+
+/// The gait command: running frequency and the phase offsets of FR, HL, HR relative to FL.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Command {
+    /// Reference crank frequency (Hz), clamped to [0, motor_max_freq_hz].
+    pub freq_hz: Real,
+    /// Phase offsets Δφ of FR, HL, HR relative to FL (rad).
+    pub offsets: [Real; 3],
+}
+
+impl Command {
+    /// The trot: diagonals in phase, the two diagonals half a turn apart.
+    pub fn trot(freq_hz: Real) -> Self {
+        Self { freq_hz, offsets: [PI, PI, 0.0] }
+    }
+    /// The pace: left legs in phase, right legs half a turn later.
+    pub fn pace(freq_hz: Real) -> Self {
+        Self { freq_hz, offsets: [PI, 0.0, PI] }
+    }
+    /// The bound: front legs in phase, hind legs half a turn later.
+    pub fn bound(freq_hz: Real) -> Self {
+        Self { freq_hz, offsets: [0.0, PI, PI] }
+    }
+    /// The pronk: all legs in phase.
+    pub fn pronk(freq_hz: Real) -> Self {
+        Self { freq_hz, offsets: [0.0; 3] }
+    }
+    /// Phase offset of leg `i` (FL = 0).
+    pub fn offset(&self, leg: usize) -> Real {
+        if leg == 0 {
+            0.0
+        } else {
+            self.offsets[leg - 1]
+        }
+    }
+}
+
+/// Switches of the spatial model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpatialOptions {
+    /// Freeze rotations and lateral motion (the planar model's degrees of freedom).
+    pub locked: bool,
+    /// Include the passive tail.
+    pub tail: bool,
+    /// Let the body box touch the ground.
+    pub body_contact: bool,
+}
+
+impl Default for SpatialOptions {
+    fn default() -> Self {
+        Self { locked: false, tail: true, body_contact: true }
+    }
+}
+
+/// The full state of one robot: the continuous state, the cranks, the reference phase and the
+/// cavity state of each pad.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpatialState {
+    /// Continuous state (see [`idx`]).
+    pub x: [Real; STATE_LEN],
+    /// Crank states, FL, FR, HL, HR.
+    pub cranks: [Crank; LEGS],
+    /// Reference phase of the controller (rad).
+    pub ref_phase: Real,
+    /// Cavity state of the four pads and the tail pad.
+    pub cavities: [Cavity; PADS],
+    /// Time (s).
+    pub t: Real,
+}
+
+impl SpatialState {
+    /// COM position (m).
+    pub fn position(&self) -> Vec3 {
+        Vec3::new(self.x[0], self.x[1], self.x[2])
+    }
+    /// Linear velocity, world (m/s).
+    pub fn velocity(&self) -> Vec3 {
+        Vec3::new(self.x[7], self.x[8], self.x[9])
+    }
+    /// Angular velocity, body frame (rad/s).
+    pub fn omega(&self) -> Vec3 {
+        Vec3::new(self.x[10], self.x[11], self.x[12])
+    }
+    /// Orientation.
+    pub fn orientation(&self) -> UnitQuaternion<Real> {
+        UnitQuaternion::from_quaternion(Quat::new(self.x[6], self.x[3], self.x[4], self.x[5]))
+    }
+}
+
+/// What one physics step reports, evaluated at its start.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepReport {
+    /// Per leg: touching the ground or wet.
+    pub contact: [bool; LEGS],
+    /// Per leg: the surface under its foot joint.
+    pub surface: [Option<Surface>; LEGS],
+    /// Per motor: crank torque needed (N m), by virtual work from the leg forces.
+    pub torque: [Real; LEGS],
+    /// Per motor: mechanical power (W) = torque × crank speed.
+    pub power: [Real; LEGS],
+    /// Submerged depth of the body box (m): > 0 means the robot has sunk.
+    pub body_depth: Real,
+    /// Vertical water force on legs and tail (N).
+    pub lift: Real,
+}
+
+/// The spatial robot: parameters and everything derived from them (immutable while stepping).
+#[derive(Debug, Clone)]
+pub struct SpatialModel {
+    params: Params,
+    linkage: Linkage,
+    pad: Pad,
+    water: Water,
+    controller: PhaseController,
+    options: SpatialOptions,
+    mass: Real,
+    inertia: Vec3,
+    hips: [Vec3; LEGS],
+    tail_tip: Vec3,
+    tail_area: Real,
+    corners: [Vec3; 8],
+}
+
+/// The equations of motion within one step (cranks follow their planned acceleration).
+struct Stage<'a> {
+    model: &'a SpatialModel,
+    terrain: &'a Terrain,
+    cranks: [Crank; LEGS],
+    t0: Real,
+    cavities: [Cavity; PADS],
+}
+
+/// Evaluation output: derivative, and the report and wetness for the step's start.
+#[derive(Default)]
+struct Eval {
+    deriv: [Real; STATE_LEN],
+    report: StepReport,
+    wet: [bool; PADS],
+}
+
+impl OdeSystem<STATE_LEN> for Stage<'_> {
+    fn derivative(&self, t: Real, x: &[Real; STATE_LEN]) -> [Real; STATE_LEN] {
+        self.eval(t, x).deriv
+    }
+}
+
+/// A point on the body: world position and velocity from its body-frame position and
+/// body-frame velocity relative to the body.
+#[inline]
+fn world_point(pos: Vec3, vel: Vec3, rot: &Mat3, omega: Vec3, r_b: Vec3, v_rel_b: Vec3) -> (Vec3, Vec3) {
+    (pos + rot * r_b, vel + rot * (omega.cross(&r_b) + v_rel_b))
+}
+
+/// Leg-plane (x forward, y up) vector to the body frame at lateral offset `y`.
+#[inline]
+fn body_of(v: Vec2, y: Real) -> Vec3 {
+    Vec3::new(v.x, y, v.y)
+}
+
+impl Stage<'_> {
+    /// Ground force on a point at world `p` moving at `v` (regularised friction in 3-D).
+    #[inline]
+    fn ground_force(&self, p: Vec3, v: Vec3, stiffness: Real) -> Vec3 {
+        let par = &self.model.params;
+        let f_n = normal_force(-p.z, v.z, stiffness, par.contact_b);
+        if f_n <= 0.0 {
+            return Vec3::zeros();
+        }
+        let speed = v.x.hypot(v.y);
+        let (fx, fy) = if speed > 0.0 {
+            let f_t = -par.mu_k * f_n * (speed / par.v_s).tanh() / speed;
+            (f_t * v.x, f_t * v.y)
+        } else {
+            (0.0, 0.0)
+        };
+        Vec3::new(fx, fy, f_n)
+    }
+
+    fn eval(&self, t: Real, x: &[Real; STATE_LEN]) -> Eval {
+        let m = self.model;
+        let par = &m.params;
+        let pad = &m.pad;
+        let tau = t - self.t0;
+        let pos = Vec3::new(x[0], x[1], x[2]);
+        let vel = Vec3::new(x[7], x[8], x[9]);
+        let omega = Vec3::new(x[10], x[11], x[12]);
+        let q = UnitQuaternion::from_quaternion(Quat::new(x[6], x[3], x[4], x[5]));
+        let rot = q.to_rotation_matrix().into_inner();
+        let rot_t = rot.transpose();
+        let g_body = rot_t * Vec3::new(0.0, 0.0, -par.gravity);
+
+        let mut out = Eval::default();
+        let mut force = Vec3::zeros(); // world
+        let mut torque = Vec3::zeros(); // body, about the COM
+        let apply = |f_w: Vec3, r_b: Vec3, force: &mut Vec3, torque: &mut Vec3| {
+            *force += f_w;
+            *torque += r_b.cross(&(rot_t * f_w));
+        };
+
+        for leg in 0..LEGS {
+            let (psi, dpsi) = self.cranks[leg].at(tau);
+            let k = match m.linkage.eval(-psi) {
+                Ok(k) => k,
+                Err(_) => {
+                    out.deriv = [Real::NAN; STATE_LEN];
+                    return out;
+                }
+            };
+            let hip = m.hips[leg];
+            let (theta, dtheta) = (x[idx::THETA + leg], x[idx::DTHETA + leg]);
+            // dθ2/dt = −ψ̇.
+            let dphi = -dpsi * k.dphi;
+            let pts = pad.points(k.p, -k.dp * dpsi, k.phi, dphi, theta, dtheta);
+            // ∂r/∂θ2 at fixed θ_t: the virtual displacements for the crank torque.
+            let jac = pad.points(k.p, k.dp, k.phi, k.dphi, theta, 0.0);
+            let to_body = |p2: Vec2| hip + body_of(p2, 0.0);
+            let joint_w = pos + rot * to_body(pts.p.0);
+            let surface = self.terrain.surface_at(joint_w.x);
+            out.report.surface[leg] = Some(surface);
+            let mut f_tip_leg = Vec2::zeros(); // on the tip, leg plane (x, up)
+            let mut extra_pad_torque = 0.0;
+            let mut crank_torque = 0.0;
+            match surface {
+                Surface::Ground => {
+                    let points = [(pts.t, jac.t.1), (pts.q, jac.q.1), (pts.p, jac.p.1)];
+                    for (i, &((p2, v2), j2)) in points.iter().enumerate() {
+                        let r_b = to_body(p2);
+                        let (p_w, v_w) = world_point(pos, vel, &rot, omega, r_b, body_of(v2, 0.0));
+                        let stiffness =
+                            if i == 0 { par.contact_a } else { par.contact_a * par.joint_contact };
+                        let f_w = self.ground_force(p_w, v_w, stiffness);
+                        if f_w.z > 0.0 {
+                            out.report.contact[leg] = true;
+                        }
+                        apply(f_w, r_b, &mut force, &mut torque);
+                        let f_b = rot_t * f_w;
+                        let f2 = Vec2::new(f_b.x, f_b.z);
+                        crank_torque += f2.dot(&j2);
+                        if i == 0 {
+                            f_tip_leg = f2;
+                        }
+                    }
+                }
+                Surface::Water => {
+                    let water = &m.water;
+                    let open = self.cavities[leg].is_open();
+                    let (q2, vq2) = pts.q;
+                    let (p2, vp2) = pts.p;
+                    let (e0, e1) = (dir(k.phi), dir(k.phi + theta));
+                    let (w0, w1) = (dir_perp(k.phi) * dphi, dir_perp(k.phi + theta) * (dphi + dtheta));
+                    let (j0, j1) = (dir_perp(k.phi) * k.dphi, dir_perp(k.phi + theta) * k.dphi);
+                    let (n0, n1) = (dir_perp(k.phi), dir_perp(k.phi + theta));
+                    let mut deepest: Real = 0.0;
+                    for &(along, area) in water.samples() {
+                        let (s2, v2, jj, n2, lever) = if along < water.stub() {
+                            (p2 + e0 * along, vp2 + w0 * along, k.dp + j0 * along, n0, None)
+                        } else {
+                            let l = along - water.stub();
+                            (q2 + e1 * l, vq2 + w1 * l, jac.q.1 + j1 * l, n1, Some(e1 * l))
+                        };
+                        let r_b = to_body(s2);
+                        let (p_w, v_w) = world_point(pos, vel, &rot, omega, r_b, body_of(v2, 0.0));
+                        let depth = -p_w.z;
+                        if depth <= 0.0 {
+                            continue;
+                        }
+                        out.wet[leg] = true;
+                        deepest = deepest.max(depth);
+                        let mut n_w = rot * body_of(n2, 0.0);
+                        if n_w.z < 0.0 {
+                            n_w = -n_w;
+                        }
+                        let push = water.sample_push(depth, v_w.dot(&n_w), area, open);
+                        let f_w = n_w * push;
+                        out.report.lift += f_w.z;
+                        apply(f_w, r_b, &mut force, &mut torque);
+                        let f_b = rot_t * f_w;
+                        let f2 = Vec2::new(f_b.x, f_b.z);
+                        crank_torque += f2.dot(&jj);
+                        if let Some(arm) = lever {
+                            extra_pad_torque += cross(arm, f2);
+                        }
+                    }
+                    if out.wet[leg] && open && deepest < 0.5 * water.r_f() {
+                        let centre = 0.5 * pad.gamma * pad.r_l;
+                        let r2 = q2 + e1 * centre;
+                        let r_b = to_body(r2);
+                        let (_, v_w) =
+                            world_point(pos, vel, &rot, omega, r_b, body_of(vq2 + w1 * centre, 0.0));
+                        let mut n_w = rot * body_of(n1, 0.0);
+                        if n_w.z < 0.0 {
+                            n_w = -n_w;
+                        }
+                        let f_w = n_w * water.slap_push(v_w.dot(&n_w));
+                        out.report.lift += f_w.z;
+                        apply(f_w, r_b, &mut force, &mut torque);
+                        let f_b = rot_t * f_w;
+                        let f2 = Vec2::new(f_b.x, f_b.z);
+                        crank_torque += f2.dot(&(jac.q.1 + j1 * centre));
+                        extra_pad_torque += cross(e1 * centre, f2);
+                    }
+                    out.report.contact[leg] = out.wet[leg];
+                }
+            }
+            // Pad equation (Eq. 11, MODEL §3) in the leg plane, with gravity in the body frame.
+            let e = dir(k.phi + theta);
+            let weight = pad.gamma * par.pad_mass * par.r_c * cross(e, Vec2::new(g_body.x, g_body.z));
+            let moment = -pad.k_t * theta - pad.k_d * dtheta
+                + pad.gamma * pad.r_l * cross(e, f_tip_leg)
+                + extra_pad_torque
+                + weight
+                + pad.fold_torque(theta, dtheta);
+            out.deriv[idx::THETA + leg] = dtheta;
+            out.deriv[idx::DTHETA + leg] = moment / pad.inertia_eff;
+            out.report.torque[leg] = crank_torque;
+            out.report.power[leg] = crank_torque * dpsi;
+        }
+
+        if m.options.tail {
+            let r_b = m.tail_tip;
+            let (p_w, v_w) = world_point(pos, vel, &rot, omega, r_b, Vec3::zeros());
+            match self.terrain.surface_at(p_w.x) {
+                Surface::Ground => {
+                    let f_w = self.ground_force(p_w, v_w, par.contact_a);
+                    apply(f_w, r_b, &mut force, &mut torque);
+                }
+                Surface::Water => {
+                    let depth = -p_w.z;
+                    if depth > 0.0 {
+                        out.wet[LEGS] = true;
+                        let push = m.water.sample_push(depth, v_w.z, m.tail_area, true);
+                        let f_w = Vec3::new(0.0, 0.0, push);
+                        out.report.lift += push;
+                        apply(f_w, r_b, &mut force, &mut torque);
+                    }
+                }
+            }
+        }
+
+        if m.options.body_contact {
+            for &r_b in &m.corners {
+                let (p_w, v_w) = world_point(pos, vel, &rot, omega, r_b, Vec3::zeros());
+                if p_w.z < 0.0 && self.terrain.surface_at(p_w.x) == Surface::Ground {
+                    let f_w = self.ground_force(p_w, v_w, par.contact_a);
+                    apply(f_w, r_b, &mut force, &mut torque);
+                }
+            }
+        }
+        if self.terrain.surface_at(pos.x) == Surface::Water {
+            let (f, depth) = m.water.body_force(pos.z, Vec2::new(vel.x, vel.z));
+            force += Vec3::new(f.x, 0.0, f.y);
+            out.report.body_depth = depth;
+        }
+
+        // Newton–Euler.
+        let acc = force / m.mass + Vec3::new(0.0, 0.0, -par.gravity);
+        let i_omega = m.inertia.component_mul(&omega);
+        let domega = (torque - omega.cross(&i_omega)).component_div(&m.inertia);
+        let dq = q.quaternion() * Quat::from_imag(omega) * 0.5;
+        out.deriv[0] = x[7];
+        out.deriv[1] = x[8];
+        out.deriv[2] = x[9];
+        if m.options.locked {
+            out.deriv[1] = 0.0;
+            out.deriv[7] = acc.x;
+            out.deriv[9] = acc.z;
+        } else {
+            out.deriv[3] = dq.i;
+            out.deriv[4] = dq.j;
+            out.deriv[5] = dq.k;
+            out.deriv[6] = dq.w;
+            out.deriv[7] = acc.x;
+            out.deriv[8] = acc.y;
+            out.deriv[9] = acc.z;
+            out.deriv[10] = domega.x;
+            out.deriv[11] = domega.y;
+            out.deriv[12] = domega.z;
+        }
+        out
+    }
+}
+
+impl SpatialModel {
+    /// A spatial robot with `params` (validated) and `options`.
+    pub fn new(params: Params, options: SpatialOptions) -> Result<Self, ModelError> {
+        params.validate()?;
+        let p = &params;
+        let half_w = 0.5 * p.robot_width;
+        let hx = 0.5 * p.l6;
+        let hips = [
+            Vec3::new(hx, half_w, -p.h_com),
+            Vec3::new(hx, -half_w, -p.h_com),
+            Vec3::new(-hx, half_w, -p.h_com),
+            Vec3::new(-hx, -half_w, -p.h_com),
+        ];
+        let tail_tip = Vec3::new(-p.l_com - p.l_t * p.phi_t.cos(), 0.0, -p.l_t * p.phi_t.sin());
+        let mut corners = [Vec3::zeros(); 8];
+        for (i, c) in corners.iter_mut().enumerate() {
+            let x = if i & 1 == 0 { p.l7 } else { -p.l_com };
+            let y = if i & 2 == 0 { half_w } else { -half_w };
+            let z = if i & 4 == 0 { 0.5 * p.robot_height } else { -0.5 * p.robot_height };
+            *c = Vec3::new(x, y, z);
+        }
+        Ok(Self {
+            linkage: Linkage::new(p),
+            pad: Pad::new(p),
+            water: Water::new(p),
+            controller: PhaseController::new(p),
+            mass: p.body_mass(),
+            inertia: Vec3::new(p.inertia_roll, p.inertia_pitch, p.inertia_yaw),
+            tail_area: PI * p.r_t * p.r_t,
+            hips,
+            tail_tip,
+            corners,
+            options,
+            params,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// The options.
+    pub fn options(&self) -> SpatialOptions {
+        self.options
+    }
+
+    /// Body mass M = m_r + 4γm (kg).
+    pub fn mass(&self) -> Real {
+        self.mass
+    }
+
+    /// Hip (crank axis) positions in the body frame (m), FL, FR, HL, HR.
+    pub fn hips(&self) -> &[Vec3; LEGS] {
+        &self.hips
+    }
+
+    /// Tail pad centre in the body frame (m).
+    pub fn tail_tip(&self) -> Vec3 {
+        self.tail_tip
+    }
+
+    /// The leg linkage.
+    pub fn linkage(&self) -> &Linkage {
+        &self.linkage
+    }
+
+    /// The footpad.
+    pub fn pad(&self) -> &Pad {
+        &self.pad
+    }
+
+    /// Lowest point of the robot in the body frame (legs, tail, box) for the given cranks and
+    /// pad deflections: the z the ground must be at to touch it when upright.
+    fn lowest_point(&self, cranks: &[Crank; LEGS], theta: &[Real; LEGS]) -> Result<Real, ModelError> {
+        let mut lowest = Real::INFINITY;
+        for leg in 0..LEGS {
+            let k = self.linkage.eval(-cranks[leg].angle)?;
+            let pts = self.pad.points(k.p, Vec2::zeros(), k.phi, 0.0, theta[leg], 0.0);
+            for (p2, _) in [pts.t, pts.q, pts.p] {
+                lowest = lowest.min(self.hips[leg].z + p2.y);
+            }
+        }
+        if self.options.tail {
+            lowest = lowest.min(self.tail_tip.z);
+        }
+        if self.options.body_contact {
+            lowest = lowest.min(-0.5 * self.params.robot_height);
+        }
+        Ok(lowest)
+    }
+
+    /// A robot at rest, upright, at `x`, with its cranks at the phases of `command` (FL at
+    /// `crank_phase0`) turning at its frequency, pads undeflected, and the lowest point
+    /// `clearance` (m) above the surface.
+    pub fn initial_state(
+        &self,
+        command: &Command,
+        x: Real,
+        crank_phase0: Real,
+        clearance: Real,
+    ) -> Result<SpatialState, ModelError> {
+        let speed = (TAU * command.freq_hz).clamp(0.0, self.controller.max_speed());
+        let cranks: [Crank; LEGS] =
+            std::array::from_fn(|i| Crank { angle: crank_phase0 + command.offset(i), speed, accel: 0.0 });
+        let z = clearance - self.lowest_point(&cranks, &[0.0; LEGS])?;
+        let mut s = [0.0; STATE_LEN];
+        s[0] = x;
+        s[2] = z;
+        s[6] = 1.0;
+        Ok(SpatialState { x: s, cranks, ref_phase: crank_phase0, cavities: [Cavity::Dry; PADS], t: 0.0 })
+    }
+
+    /// One physics step of `dt` (s) under `command` on `terrain`: plans the cranks, integrates
+    /// the body and pads with RK4 and advances the cranks. Returns the forces at the step's start.
+    pub fn step(
+        &self,
+        terrain: &Terrain,
+        state: &mut SpatialState,
+        command: &Command,
+        dt: Real,
+    ) -> Result<StepReport, ModelError> {
+        let w = (TAU * command.freq_hz).clamp(0.0, self.controller.max_speed());
+        let mut cranks = state.cranks;
+        for (i, crank) in cranks.iter_mut().enumerate() {
+            self.controller.plan(crank, state.ref_phase + command.offset(i), w, dt);
+        }
+        let mut stage = Stage { model: self, terrain, cranks, t0: state.t, cavities: state.cavities };
+        let mut ev = stage.eval(state.t, &state.x);
+        let mut changed = false;
+        for (cavity, &wet) in stage.cavities.iter_mut().zip(&ev.wet) {
+            let next = cavity.advance(wet, state.t, self.water.t_seal);
+            changed |= next != *cavity;
+            *cavity = next;
+        }
+        if changed {
+            ev = stage.eval(state.t, &state.x);
+        }
+        let mut x = rk4_step_with_k1(&stage, state.t, &state.x, &ev.deriv, dt);
+        let n = (x[3] * x[3] + x[4] * x[4] + x[5] * x[5] + x[6] * x[6]).sqrt();
+        for v in &mut x[3..7] {
+            *v /= n;
+        }
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            return Err(ModelError::Diverged { t: state.t + dt, what: format!("spatial state[{i}]") });
+        }
+        state.x = x;
+        for c in &mut cranks {
+            c.advance(dt);
+        }
+        state.cranks = cranks;
+        state.cavities = stage.cavities;
+        state.ref_phase += w * dt;
+        state.t += dt;
+        Ok(ev.report)
+    }
+
+    /// Linear momentum (kg m/s) and angular momentum about the COM in the world frame
+    /// (kg m²/s) of the body (the pads' own rotation is not included).
+    pub fn momentum(&self, state: &SpatialState) -> (Vec3, Vec3) {
+        let rot = state.orientation().to_rotation_matrix().into_inner();
+        let l_body = self.inertia.component_mul(&state.omega());
+        (state.velocity() * self.mass, rot * l_body)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hips_follow_model_md() {
+        let m = SpatialModel::new(Params::default(), SpatialOptions::default()).unwrap();
+        assert_eq!(m.hips()[0], Vec3::new(0.086625, 0.0625, -0.002));
+        assert_eq!(m.hips()[3], Vec3::new(-0.086625, -0.0625, -0.002));
+        let tail = m.tail_tip();
+        assert!((tail.x + 0.12 + 0.1 * 30f64.to_radians().cos()).abs() < 1e-12);
+        assert!((tail.z + 0.05).abs() < 1e-12);
+    }
+
+    #[test]
+    fn gaits_have_their_phase_patterns() {
+        let t = Command::trot(5.0);
+        assert_eq!([t.offset(0), t.offset(1), t.offset(2), t.offset(3)], [0.0, PI, PI, 0.0]);
+        let p = Command::pace(5.0);
+        assert_eq!([p.offset(0), p.offset(2)], [0.0, 0.0]);
+    }
+}

@@ -1,0 +1,72 @@
+//! Physical invariants of the spatial robot: in flight linear and angular momentum evolve only by
+//! gravity; standing with the cranks still it comes to rest on its legs and tail without drift;
+//! dropped on its back it rests on the ground.
+
+use env_core::prelude::*;
+use env_core::spatial::{idx, Command, SpatialModel, SpatialOptions, SpatialState};
+use nalgebra::{UnitQuaternion, Vector3};
+
+fn model() -> SpatialModel {
+    SpatialModel::new(Params::default(), SpatialOptions::default()).unwrap()
+}
+
+fn run(m: &SpatialModel, s: &mut SpatialState, cmd: &Command, seconds: f64, dt: f64) {
+    let terrain = Terrain::default();
+    for _ in 0..(seconds / dt).round() as usize {
+        m.step(&terrain, s, cmd, dt).unwrap();
+    }
+}
+
+#[test]
+fn in_flight_momentum_changes_only_by_gravity() {
+    let m = model();
+    let cmd = Command::trot(7.0); // legs and pads moving: internal to the model, no reaction
+    let mut s = m.initial_state(&cmd, 0.0, 0.0, 1.0).unwrap(); // 1 m up
+    s.x[idx::VEL] = 0.3;
+    s.x[idx::VEL + 1] = -0.2;
+    s.x[idx::OMEGA] = 4.0; // tumbling about all three axes
+    s.x[idx::OMEGA + 1] = -2.0;
+    s.x[idx::OMEGA + 2] = 3.0;
+    let (p0, l0) = m.momentum(&s);
+    let dt = 1e-4;
+    let t = 0.3;
+    run(&m, &mut s, &cmd, t, dt);
+    let (p1, l1) = m.momentum(&s);
+    let expected_p = p0 + Vector3::new(0.0, 0.0, -m.mass() * 9.81 * t);
+    assert!((p1 - expected_p).norm() < 1e-12, "linear momentum {p1:?} vs {expected_p:?}");
+    assert!((l1 - l0).norm() / l0.norm() < 1e-9, "angular momentum {l1:?} vs {l0:?}");
+    assert!(s.x[2] > 0.3, "still in the air");
+}
+
+#[test]
+fn standing_still_it_settles_on_legs_and_tail_without_drift() {
+    let m = model();
+    let cmd = Command::trot(0.0);
+    let mut s = m.initial_state(&cmd, 0.0, 0.0, 0.005).unwrap();
+    let dt = 2e-4;
+    run(&m, &mut s, &cmd, 1.0, dt);
+    let settled = s.position();
+    run(&m, &mut s, &cmd, 2.0, dt);
+    let drift = (s.position() - settled).norm();
+    assert!(drift < 1e-3, "drift {drift}");
+    assert!(s.velocity().norm() < 1e-4 && s.omega().norm() < 1e-3, "at rest");
+    let (roll, pitch, _) = s.orientation().euler_angles();
+    assert!(roll.abs() < 5f64.to_radians() && pitch.abs() < 10f64.to_radians(), "upright");
+    // Upright on its feet: the body well above the ground.
+    assert!(s.x[2] > 0.03, "height {}", s.x[2]);
+}
+
+#[test]
+fn dropped_on_its_back_it_rests_on_the_ground() {
+    let m = model();
+    let cmd = Command::trot(0.0);
+    let mut s = m.initial_state(&cmd, 0.0, 0.0, 0.0).unwrap();
+    let flipped = UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0);
+    let q = flipped.quaternion();
+    s.x[idx::QUAT..idx::QUAT + 4].copy_from_slice(&[q.i, q.j, q.k, q.w]);
+    s.x[2] = 0.15;
+    run(&m, &mut s, &cmd, 2.0, 2e-4);
+    let half = 0.5 * m.params().robot_height;
+    assert!((s.x[2] - half).abs() < 3e-3, "rests on its back at {} (half height {half})", s.x[2]);
+    assert!(s.velocity().norm() < 1e-3);
+}
