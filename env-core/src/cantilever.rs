@@ -126,10 +126,54 @@ pub fn projected_length_ratio(
     Ok(tip_position(q, load).x)
 }
 
-/// Lift reduction 100 (1 − l_d/l0) in %, clipped to [0, 100] (Fig. 10; the paper sets it to
-/// 100 % where the beam would fold past its clamp).
-pub fn lift_reduction_percent(ratio: Real) -> Real {
-    (100.0 * (1.0 - ratio)).clamp(0.0, 100.0)
+/// The follower load q = w L³/EI at which the tip first comes back over the clamp (l_d = 0),
+/// ≈ 14.33 (MODEL §6); found once by bisection.
+pub fn fold_back_load() -> Real {
+    static Q: std::sync::OnceLock<Real> = std::sync::OnceLock::new();
+    *Q.get_or_init(|| {
+        let (mut lo, mut hi) = (10.0, 20.0);
+        for _ in 0..50 {
+            let mid = 0.5 * (lo + hi);
+            if tip_position(mid, Load::Follower).x > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    })
+}
+
+/// The projected length ratio that carries lift, in [0, 1]: l_d/l0 clipped, and 0 for every
+/// follower load beyond [`fold_back_load`] — a beam that has folded back past its clamp keeps no
+/// lifting area even where, wound further into a spiral, its tip projects forward again (the
+/// paper sets the reduction to 100 % there).
+pub fn lifting_length_ratio(
+    ei: Real,
+    pressure_pa: Real,
+    length: Real,
+    width: Real,
+) -> Result<Real, ModelError> {
+    let ratio = projected_length_ratio(ei, pressure_pa, length, width, Load::Follower)?;
+    let q = pressure_pa * width * length.powi(3) / ei;
+    Ok(if q >= fold_back_load() { 0.0 } else { ratio.clamp(0.0, 1.0) })
+}
+
+/// Lift reduction 100 (1 − l_d/l0) in %, clipped to [0, 100] (Fig. 10): from
+/// [`lifting_length_ratio`] for a follower load (100 % once folded back), from the clipped
+/// projected length for a dead load (which never folds back).
+pub fn lift_reduction_percent(
+    ei: Real,
+    pressure_pa: Real,
+    length: Real,
+    width: Real,
+    load: Load,
+) -> Result<Real, ModelError> {
+    let ratio = match load {
+        Load::Follower => lifting_length_ratio(ei, pressure_pa, length, width)?,
+        Load::Dead => projected_length_ratio(ei, pressure_pa, length, width, load)?.clamp(0.0, 1.0),
+    };
+    Ok((100.0 * (1.0 - ratio)).clamp(0.0, 100.0))
 }
 
 #[cfg(test)]
@@ -168,6 +212,18 @@ mod tests {
             assert!(r > 0.0 && r < prev, "q {q}: {r}");
             prev = r;
         }
+    }
+
+    #[test]
+    fn a_beam_folded_past_its_clamp_lifts_nothing_however_far_it_curls() {
+        let q0 = fold_back_load();
+        assert!((q0 - 14.33).abs() < 0.02, "{q0}");
+        // Far beyond, the spiral's tip projects forward again, but it carries no lift.
+        assert!(tip_position(200.0, Load::Follower).x > 0.0);
+        let ratio = |q: Real| lifting_length_ratio(1.0, q / (0.04 * 0.04f64.powi(3)), 0.04, 0.04).unwrap();
+        assert_eq!(ratio(200.0), 0.0);
+        assert_eq!(ratio(q0 + 0.01), 0.0);
+        assert!((ratio(1.0) - 0.991).abs() < 0.002);
     }
 
     #[test]

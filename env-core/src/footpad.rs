@@ -7,11 +7,12 @@
 //! - The pressure of a frequency is the peak of D (Eq. 14) over the steady window of the planar
 //!   robot running on water with a rigid pad (`pressure_ei`, default 1 N m²), as the paper takes
 //!   it from its rigid-foot water model [8]; the beam analysis then adds the compliance.
-//! - The water term uses l_d/l0 clipped to [0, 1] (a reduction clipped at 100 %, as in Fig. 10).
+//! - The water term uses the lifting length ratio: l_d/l0 clipped to [0, 1], and 0 for a beam
+//!   folded back past its clamp (a reduction of 100 %, as in Fig. 10).
 //! - s_max of a frequency is the largest distance per step over the EI values of the sweep.
 //! - Every (EI, frequency) run is independent and runs in parallel; results keep their order.
 
-use crate::cantilever::{projected_length_ratio, Load};
+use crate::cantilever::lifting_length_ratio;
 use crate::contact::FrictionMode;
 use crate::error::ModelError;
 use crate::math::Real;
@@ -157,10 +158,7 @@ pub fn footpad_cost(
     for &ei in ei_values {
         let row = pressure
             .iter()
-            .map(|&d| {
-                projected_length_ratio(ei, d, params.r_l, 2.0 * params.r_f, Load::Follower)
-                    .map(|r| r.clamp(0.0, 1.0))
-            })
+            .map(|&d| lifting_length_ratio(ei, d, params.r_l, 2.0 * params.r_f))
             .collect::<Result<Vec<_>, _>>()?;
         length_ratio.push(row);
     }

@@ -434,7 +434,8 @@ pub struct PlanarSummary {
     /// Mean vertical water force on the legs over the window (N): the lift per cycle (0 on
     /// ground).
     pub mean_lift_n: Real,
-    /// Largest pressure D of Eq. 14 on a pad over the window (Pa) (0 on ground).
+    /// Peak pressure D of Eq. 14 on a pad per crank cycle, averaged over the window's cycles
+    /// (Pa) (0 on ground): the load of Fig. 10.
     pub peak_pressure_pa: Real,
     /// When the body touched the water (s): the robot sank and the run ended there.
     pub sank_time_s: Option<Real>,
@@ -816,8 +817,17 @@ impl Recorder {
         let exceeded = self.state.iter().filter(|s| s[4].abs() > limit || s[6].abs() > limit).count();
         let window_rows = start..end.max(start + 1).min(n);
         let mean_lift = self.lift[window_rows.clone()].iter().sum::<Real>() / window_rows.len() as Real;
-        let peak_pressure =
-            self.pressure[window_rows].iter().flat_map(|p| p.iter().copied()).fold(0.0, Real::max);
+        // The peak of each crank cycle in the window, averaged over the cycles: steadier than the
+        // single largest value of a run that never settles.
+        let cycle_peak =
+            |rows: &[[Real; PAIRS]]| rows.iter().flat_map(|p| p.iter().copied()).fold(0.0, Real::max);
+        let window_pressure = &self.pressure[window_rows];
+        let peak_pressure = if spp > 0 && window_pressure.len() >= spp {
+            let cycles: Vec<Real> = window_pressure.chunks_exact(spp).map(cycle_peak).collect();
+            cycles.iter().sum::<Real>() / cycles.len() as Real
+        } else {
+            cycle_peak(window_pressure)
+        };
         PlanarSummary {
             mean_lift_n: mean_lift,
             peak_pressure_pa: peak_pressure,

@@ -323,11 +323,9 @@ impl Stage<'_> {
                         }
                         out.wet[leg] = true;
                         deepest = deepest.max(depth);
-                        let mut n_w = rot * body_of(n2, 0.0);
-                        if n_w.z < 0.0 {
-                            n_w = -n_w;
-                        }
-                        let push = water.sample_push(depth, v_w.dot(&n_w), area, open);
+                        // The pad's own normal (bottom → top face), as in the planar model.
+                        let n_w = rot * body_of(n2, 0.0);
+                        let push = water.sample_push(depth, v_w.dot(&n_w), v_w.z, area, open);
                         let f_w = n_w * push;
                         out.report.lift += f_w.z;
                         apply(f_w, r_b, &mut force, &mut torque);
@@ -344,10 +342,7 @@ impl Stage<'_> {
                         let r_b = to_body(r2);
                         let (_, v_w) =
                             world_point(pos, vel, &rot, omega, r_b, body_of(vq2 + w1 * centre, 0.0));
-                        let mut n_w = rot * body_of(n1, 0.0);
-                        if n_w.z < 0.0 {
-                            n_w = -n_w;
-                        }
+                        let n_w = rot * body_of(n1, 0.0);
                         let f_w = n_w * water.slap_push(v_w.dot(&n_w));
                         out.report.lift += f_w.z;
                         apply(f_w, r_b, &mut force, &mut torque);
@@ -385,7 +380,7 @@ impl Stage<'_> {
                     let depth = -p_w.z;
                     if depth > 0.0 {
                         out.wet[LEGS] = true;
-                        let push = m.water.sample_push(depth, v_w.z, m.tail_area, true);
+                        let push = m.water.sample_push(depth, v_w.z, v_w.z, m.tail_area, true);
                         let f_w = Vec3::new(0.0, 0.0, push);
                         out.report.lift += push;
                         apply(f_w, r_b, &mut force, &mut torque);

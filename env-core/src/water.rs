@@ -8,12 +8,15 @@
 //! rigid stub P→Q push on the body only; samples on the link Q→T also bend the pad, so drag
 //! deflects the compliant member and the deflection reduces the lift in the dynamic loop.
 //!
-//! On each wetted sample (depth h = −y > 0), along the pad's upward normal n (the face the water
-//! is under) and with u_n = v·n:
+//! On each wetted sample (depth h = −y > 0), along the pad's normal n (from its bottom face, which
+//! strikes the water, to its top face, behind which the cavity opens; fixed to the pad so that it
+//! turns with a folding pad) and with u_n = v·n:
 //! - stroke (u_n < 0): C_D* ½ ρ u_n² dA along +n (Eq. 14);
 //! - hydrostatic, while the cavity is open: C_D* ρ g h dA along +n (Eq. 14);
-//! - withdrawal (u_n > 0): nothing while the cavity is open (pull-out into air), C_D,w ½ ρ u_n² dA
-//!   along −n once sealed.
+//! - top face first (u_n > 0): nothing while the cavity is open and the element pulls out
+//!   upward (into its air cavity); otherwise (sealed, or moving forward or down into the water)
+//!   C_D,w ½ ρ u_n² dA along −n. Without this, a tilted pad sliding forward would meet no water
+//!   and the hydrostatic thrust on it would accelerate the robot without bound.
 //!
 //! Slap: the impulse (4/3) ρ r_f³ u delivered over the first r_f/2 of penetration is applied as
 //! the force (8/3) ρ r_f² u_n² (whose integral over a penetration of r_f/2 at speed u is exactly
@@ -137,19 +140,22 @@ impl Water {
         }
     }
 
-    /// Force (N) along a wetted element's upward normal n: stroke drag, hydrostatic support
-    /// (cavity open) or withdrawal drag (sealed), for an element of area `area` (m²) at depth
-    /// `depth` (m) moving at `u_n` = v·n (m/s). Shared by every geometry (pads, tail).
+    /// Force (N) along a wetted element's normal n (bottom → top face): stroke drag on the
+    /// bottom face, hydrostatic support (cavity open), and drag on the top face, for an element
+    /// of area `area` (m²) at depth `depth` (m) moving at `u_n` = v·n and `v_up` vertically
+    /// (m/s). The top face meets water (C_D,w) once the cavity has sealed, or while it moves
+    /// into the water without pulling out (`v_up` ≤ 0) — only the pull-out along the open cavity
+    /// is free. Shared by every geometry (pads, tail).
     #[inline]
-    pub fn sample_push(&self, depth: Real, u_n: Real, area: Real, open: bool) -> Real {
+    pub fn sample_push(&self, depth: Real, u_n: Real, v_up: Real, area: Real, open: bool) -> Real {
         let mut push = 0.0;
         if u_n < 0.0 {
             push += self.c_d_star * 0.5 * self.rho * u_n * u_n * area;
+        } else if !open || v_up <= 0.0 {
+            push -= self.c_d_withdraw * 0.5 * self.rho * u_n * u_n * area;
         }
         if open {
             push += self.c_d_star * self.rho * self.g * depth * area;
-        } else if u_n > 0.0 {
-            push -= self.c_d_withdraw * 0.5 * self.rho * u_n * u_n * area;
         }
         push
     }
@@ -192,9 +198,10 @@ impl Water {
     ) -> PadWater {
         let (p, vp) = pts.p;
         let (q, vq) = pts.q;
-        let up = |n: Vec2| if n.y < 0.0 { -n } else { n };
-        let n_stub = up(dir_perp(phi));
-        let n_link = up(dir_perp(phi + theta_t));
+        // The pad's own normal, bottom face → top face: fixed to the pad, so it turns with a
+        // folding pad instead of flipping when the pad passes the vertical.
+        let n_stub = dir_perp(phi);
+        let n_link = dir_perp(phi + theta_t);
         let (e_stub, e_link) = (dir(phi), dir(phi + theta_t));
         let (w_stub, w_link) = (dir_perp(phi) * dphi, dir_perp(phi + theta_t) * (dphi + dtheta_t));
         let open = cavity.is_open();
@@ -213,7 +220,7 @@ impl Water {
             }
             out.wet = true;
             deepest = deepest.max(depth);
-            let push = self.sample_push(depth, vel.dot(&n), area, open);
+            let push = self.sample_push(depth, vel.dot(&n), vel.y, area, open);
             pressure_force += push.max(0.0);
             wet_area += area;
             let f = n * push;

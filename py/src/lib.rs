@@ -14,6 +14,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(planar::leg_kinematics, m)?)?;
     m.add_function(wrap_pyfunction!(planar::planar_simulate, m)?)?;
     m.add_function(wrap_pyfunction!(water::projected_length_ratio, m)?)?;
+    m.add_function(wrap_pyfunction!(water::lift_reduction_percent, m)?)?;
     m.add_function(wrap_pyfunction!(water::distance_per_step_grid, m)?)?;
     m.add_function(wrap_pyfunction!(water::peak_pressures, m)?)?;
     m.add_function(wrap_pyfunction!(water::footpad_cost, m)?)?;

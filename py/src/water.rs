@@ -24,6 +24,20 @@ pub fn projected_length_ratio(
     cantilever::projected_length_ratio(ei, pressure_pa, length, width, load).py_err()
 }
 
+/// Fig. 10's lift reduction (%) of a cantilever under a uniform pressure.
+#[pyfunction]
+#[pyo3(signature = (ei, pressure_pa, length, width, load))]
+pub fn lift_reduction_percent(
+    ei: f64,
+    pressure_pa: f64,
+    length: f64,
+    width: f64,
+    load: &str,
+) -> PyResult<f64> {
+    let load: Load = load.parse().py_err()?;
+    cantilever::lift_reduction_percent(ei, pressure_pa, length, width, load).py_err()
+}
+
 /// Distance per step (m) on ground, `[ei][freq]`, computed in parallel.
 #[pyfunction]
 #[pyo3(signature = (params, friction, ei_values, freqs_hz, duration_s))]
