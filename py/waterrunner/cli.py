@@ -6,10 +6,16 @@ Subcommands::
     waterrunner simulate --ei EI --freq HZ [--kd K_D] [--duration S] [--friction MODE]
                          [--dt DT] [--param NAME=VALUE ...] [--record-every N]
                          [--json] [--csv FILE]
+    waterrunner water --ei EI --freq HZ [--kd K_D] [--duration S] [--param NAME=VALUE ...]
+                      [--json]
+    waterrunner min-freq [--ei EI] [--lo HZ] [--hi HZ] [--tol HZ] [--duration S]
+                         [--param NAME=VALUE ...] [--json]
     waterrunner paper ground --out DIR [--duration S] [--friction MODE] [--quiet] [--json]
+    waterrunner paper water --out DIR [--ei-count N] [--ground-duration S]
+                            [--water-duration S] [--friction MODE] [--quiet] [--json]
 
-``paper`` is a group: each paper reproduction (``ground`` now; ``water``, ``stability`` later) is
-one subcommand registered in :data:`PAPER_COMMANDS`. Every subcommand that prints results takes
+``paper`` is a group: each paper reproduction (``ground``, ``water`` now; ``stability`` later)
+is one subcommand registered in :data:`PAPER_COMMANDS`. Every subcommand that prints results takes
 ``--json`` (machine-readable output on stdout; progress and errors go to stderr).
 
 Exit status: 0 on success, 2 for a bad command line or a bad value (a one-line
@@ -36,7 +42,7 @@ from typing import Any
 
 import numpy as np
 
-from waterrunner import _core
+from waterrunner import _core, water
 from waterrunner.errors import InvalidParameterError, WaterrunnerError
 from waterrunner.planar import FRICTION_MODES, PlanarResult, simulate
 
@@ -272,6 +278,144 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 
 # --------------------------------------------------------------------------------------------
+# water, min-freq
+
+_WATER_FLAGS = {"ei": "--ei", "freq_hz": "--freq", "k_d": "--kd", "duration": "--duration"}
+
+#: (key, unit, description) of the water summary, in print order.
+_WATER_FIELDS = (
+    ("sank", "", "whether the body met the water (the run ends there)"),
+    ("sank_time", "s", "when it did"),
+    ("lift_to_weight", "", "mean water lift on the legs / weight M g, steady window"),
+    ("mean_lift", "N", "mean water lift on the legs, steady window"),
+    ("peak_pressure", "Pa", "largest pad pressure D (Eq. 14) in the window"),
+    ("window_start", "s", "start of the summary window"),
+    ("window_end", "s", "end of the summary window"),
+    ("max_abs_theta_t", "rad", "largest |theta_t|"),
+    ("dt", "s", "integration step used"),
+)
+
+
+def _no_clash(args: argparse.Namespace, reserved: set[str]) -> dict[str, float]:
+    params = dict(args.param or [])
+    clash = sorted(reserved & params.keys())
+    if clash:
+        raise _UsageError(args.prog, f"argument --param: set {clash[0]} with its own flag")
+    return params
+
+
+def _print_summary(
+    title: str, summary: dict[str, Any], fields: Sequence[tuple[str, str, str]]
+) -> None:
+    print(title)
+    rows = []
+    for key, unit, desc in fields:
+        v = summary[key]
+        if v is None:
+            text = "never" if key == "sank_time" else "none"
+        elif isinstance(v, bool):
+            text = "yes" if v else "no"
+        else:
+            text = str(v) if isinstance(v, int) else f"{v:.6g}"
+        rows.append((key, f"{text} {unit}".rstrip(), desc))
+    _print_table(rows, ("summary", "value", "meaning"))
+
+
+def _cmd_water(args: argparse.Namespace) -> int:
+    params = _no_clash(args, {"ei", "k_d"})
+    try:
+        run = simulate(
+            args.ei,
+            args.freq,
+            k_d=args.kd,
+            duration=args.duration,
+            terrain="water",
+            **params,
+        )
+    except InvalidParameterError as err:
+        raise _api_error(args.prog, err, _WATER_FLAGS) from None
+    summary = {
+        "inputs": {
+            "ei": args.ei,
+            "freq_hz": args.freq,
+            "k_d": args.kd,
+            "duration": args.duration,
+            "params": params,
+        },
+        "sank": run.sank,
+        "sank_time": run.sank_time,
+        "lift_to_weight": run.lift_to_weight,
+        "mean_lift": run.mean_lift,
+        "peak_pressure": run.peak_pressure,
+        "window_start": run.window_start,
+        "window_end": run.window_end,
+        "max_abs_theta_t": run.max_abs_theta_t,
+        "dt": run.dt,
+        "params": dict(sorted(run.params.items())),
+    }
+    if args.json:
+        _print_json(summary)
+        return 0
+    _print_summary(
+        f"planar run on water: EI = {args.ei:g} N m^2, f = {args.freq:g} Hz, "
+        f"K_d = {args.kd:g} N m s, {args.duration:g} s",
+        summary,
+        _WATER_FIELDS,
+    )
+    return 0
+
+
+_MIN_FREQ_FLAGS = {
+    "ei": "--ei",
+    "lo_hz": "--lo",
+    "hi_hz": "--hi",
+    "tol_hz": "--tol",
+    "duration": "--duration",
+}
+
+
+def _cmd_min_freq(args: argparse.Namespace) -> int:
+    params = _no_clash(args, {"ei"})
+    try:
+        f_min = water.min_running_frequency(
+            args.ei,
+            lo_hz=args.lo,
+            hi_hz=args.hi,
+            tol_hz=args.tol,
+            duration=args.duration,
+            **params,
+        )
+    except InvalidParameterError as err:
+        raise _api_error(args.prog, err, _MIN_FREQ_FLAGS) from None
+    ei = _core.default_params()["ei"] if args.ei is None else args.ei
+    result = {
+        "inputs": {
+            "ei": ei,
+            "lo_hz": args.lo,
+            "hi_hz": args.hi,
+            "tol_hz": args.tol,
+            "duration": args.duration,
+            "params": params,
+        },
+        "min_running_frequency_hz": f_min,
+    }
+    if args.json:
+        _print_json(result)
+        return 0
+    if f_min is None:
+        print(
+            f"EI = {ei:g} N m^2: the robot sinks within {args.duration:g} s even at {args.hi:g} Hz"
+        )
+    else:
+        print(
+            f"EI = {ei:g} N m^2: lowest crank frequency that stays up on water for "
+            f"{args.duration:g} s: {f_min:.3f} Hz (bisection on {args.lo:g}-{args.hi:g} Hz, "
+            f"tolerance {args.tol:g} Hz)"
+        )
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
 # paper
 
 
@@ -321,19 +465,99 @@ def _cmd_paper_ground(args: argparse.Namespace) -> int:
         )
     except InvalidParameterError as err:
         raise _api_error(args.prog, err, _PAPER_FLAGS) from None
-    if args.json:
-        _print_json(manifest)
-        return 0
-    print(f"wrote {len(manifest['files'])} files to {manifest['out_dir']}:")
-    for name, path in manifest["files"].items():
-        print(f"  {name:<14} {path}")
+    _print_manifest(args, manifest)
     return 0
 
 
+def _add_paper_water(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "water",
+        help="water locomotion and the footpad cost: Figs. 10, 11 and report.md",
+        description="Reproduce the paper's water figures (Fig. 10: lift reduction vs EI; "
+        "Fig. 11: the cost Psi of Eq. 15) and the minimum running frequency on water, as "
+        "PNG + CSV, with report.md comparing the paper's statements with our numbers.",
+    )
+    p.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
+    p.add_argument(
+        "--ei-count",
+        type=_positive_int,
+        default=20,
+        metavar="N",
+        help="log-spaced EI values on 2.83e-5 ... 6.11e-3 N m^2, plus the paper's named ones "
+        "(default: 20, at least 2)",
+    )
+    p.add_argument(
+        "--ground-duration",
+        type=_finite_float,
+        default=6.0,
+        metavar="S",
+        help="simulated time of each ground run of Psi, s (default: 6, at least 1)",
+    )
+    p.add_argument(
+        "--water-duration",
+        type=_finite_float,
+        default=2.0,
+        metavar="S",
+        help="simulated time of each pressure run on water, s (default: 2)",
+    )
+    p.add_argument(
+        "--friction", choices=FRICTION_MODES, default="regularized", help="ground friction law"
+    )
+    p.add_argument(
+        "--param",
+        type=_param_assignment,
+        action="append",
+        metavar="NAME=VALUE",
+        help="override a parameter in every run (repeatable; not ei)",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    p.add_argument("--json", action="store_true", help="print the manifest as JSON")
+    p.set_defaults(handler=_cmd_paper_water)
+
+
+_PAPER_WATER_FLAGS = {
+    "ei_count": "--ei-count",
+    "ground_duration": "--ground-duration",
+    "water_duration": "--water-duration",
+    "out_dir": "--out",
+    "params": "--param",
+}
+
+
+def _cmd_paper_water(args: argparse.Namespace) -> int:
+    from waterrunner.paper.water import reproduce_water  # matplotlib only when needed
+
+    try:
+        manifest = reproduce_water(
+            args.out,
+            ei_count=args.ei_count,
+            ground_duration=args.ground_duration,
+            water_duration=args.water_duration,
+            friction=args.friction,
+            params=dict(args.param or []),
+            progress=not args.quiet,
+        )
+    except InvalidParameterError as err:
+        raise _api_error(args.prog, err, _PAPER_WATER_FLAGS) from None
+    _print_manifest(args, manifest)
+    return 0
+
+
+def _print_manifest(args: argparse.Namespace, manifest: dict[str, Any]) -> None:
+    if args.json:
+        _print_json(manifest)
+        return
+    print(f"wrote {len(manifest['files'])} files to {manifest['out_dir']}:")
+    width = max(len(name) for name in manifest["files"])
+    for name, path in manifest["files"].items():
+        print(f"  {name:<{max(14, width)}} {path}")
+
+
 #: ``paper`` subcommands: name → function adding its parser (with ``handler`` set) to the
-#: ``paper`` subparsers. Add ``water`` and ``stability`` here.
+#: ``paper`` subparsers. Add ``stability`` here.
 PAPER_COMMANDS: dict[str, Callable[[argparse._SubParsersAction], None]] = {
     "ground": _add_paper_ground,
+    "water": _add_paper_water,
 }
 
 
@@ -388,6 +612,60 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the summaries as JSON")
     p.add_argument("--csv", metavar="FILE", help="write the trajectory to FILE")
     p.set_defaults(handler=_cmd_simulate)
+
+    p = sub.add_parser(
+        "water",
+        help="run the planar model on water and print whether it stays up",
+        description="Run the paper's planar model on water (Eq. 14 drag on the pads, slap, "
+        "air cavity) and print whether it sank, its lift / weight and the peak pad pressure.",
+    )
+    p.add_argument("--ei", required=True, type=_finite_float, help="pad flexural rigidity, N m^2")
+    p.add_argument("--freq", required=True, type=_finite_float, metavar="HZ", help="crank Hz")
+    p.add_argument("--kd", type=_finite_float, default=0.003, help="PRBM joint damping K_d, N m s")
+    p.add_argument(
+        "--duration", type=_finite_float, default=3.0, metavar="S", help="simulated time, s"
+    )
+    p.add_argument(
+        "--param",
+        type=_param_assignment,
+        action="append",
+        metavar="NAME=VALUE",
+        help="override any other parameter (repeatable; see `waterrunner params`)",
+    )
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(handler=_cmd_water)
+
+    p = sub.add_parser(
+        "min-freq",
+        help="lowest crank frequency at which the planar robot stays up on water",
+        description="Bisect on the crank frequency for the lowest one at which the planar "
+        "robot's body stays out of the water for the whole run.",
+    )
+    p.add_argument(
+        "--ei",
+        type=_finite_float,
+        default=None,
+        help="pad flexural rigidity, N m^2 (default: the default parameter, 1.22e-3)",
+    )
+    p.add_argument("--lo", type=_finite_float, default=1.0, metavar="HZ", help="bracket low end")
+    p.add_argument("--hi", type=_finite_float, default=15.0, metavar="HZ", help="bracket top")
+    p.add_argument("--tol", type=_finite_float, default=0.1, metavar="HZ", help="tolerance, Hz")
+    p.add_argument(
+        "--duration",
+        type=_finite_float,
+        default=3.0,
+        metavar="S",
+        help="how long the robot must stay up, s (default: 3)",
+    )
+    p.add_argument(
+        "--param",
+        type=_param_assignment,
+        action="append",
+        metavar="NAME=VALUE",
+        help="override any other parameter (repeatable)",
+    )
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.set_defaults(handler=_cmd_min_freq)
 
     p = sub.add_parser(
         "paper",

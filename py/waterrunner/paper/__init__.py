@@ -5,12 +5,37 @@ them and a ``report.md`` comparing the paper's statements with our numbers, and 
 JSON-serialisable manifest:
 
 - :func:`waterrunner.paper.ground.reproduce_ground` — ground locomotion, Figs. 4 and 6–9.
+- :func:`waterrunner.paper.water.reproduce_water` — water locomotion and the footpad cost,
+  Figs. 10 and 11.
 
-The command line exposes them as ``waterrunner paper <name>`` (``waterrunner paper ground``).
+The command line exposes them as ``waterrunner paper <name>`` (``waterrunner paper ground``,
+``waterrunner paper water``). The entry points are imported on first use, so that importing
+this package (or its light ``_common`` module) does not load matplotlib.
 """
 
 from __future__ import annotations
 
-from waterrunner.paper.ground import reproduce_ground
+from typing import TYPE_CHECKING, Any
 
-__all__ = ["reproduce_ground"]
+if TYPE_CHECKING:
+    from waterrunner.paper.ground import reproduce_ground
+    from waterrunner.paper.water import reproduce_water
+
+__all__ = ["reproduce_ground", "reproduce_water"]
+
+_ENTRY_POINTS = {
+    "reproduce_ground": "waterrunner.paper.ground",
+    "reproduce_water": "waterrunner.paper.water",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _ENTRY_POINTS:
+        import importlib
+
+        return getattr(importlib.import_module(_ENTRY_POINTS[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

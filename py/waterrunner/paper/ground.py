@@ -28,24 +28,33 @@ constants of this module; every "ours" number is computed from the runs.
 
 from __future__ import annotations
 
-import csv
-import json
 import math
 import os
-import sys
-from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 import matplotlib
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from waterrunner import analysis
-from waterrunner._core import default_params
 from waterrunner.errors import InvalidParameterError
+from waterrunner.paper._common import (
+    PAPER_GROUND_PARAMS,
+    PAPER_NAMED_EI,
+    PAPER_OPTIMUM_EI,
+    ProgressFn,
+    finite_or_none,
+    output_dir,
+    overrides_note,
+    paper_overrides,
+    progress_fn,
+    save_figure,
+    sci,
+    write_csv,
+    write_manifest,
+)
 from waterrunner.planar import FRICTION_MODES, PlanarResult, simulate
 
 __all__ = [
@@ -68,18 +77,12 @@ SWEEP_FREQS_HZ = (1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0)
 #: EI (N m²) and frequency (Hz) of Figs. 6-8.
 FIG_EI = 7.65e-4
 FIG_FREQ_HZ = 3.0
-#: The EI values the paper names in the text (N m²).
-PAPER_NAMED_EI = (2.83e-5, 2.27e-4, 7.65e-4, 1.22e-3, 1.81e-3, 6e-3)
 #: Paper: "it enters steady state in 0.3 seconds" (Fig. 8).
 PAPER_STEADY_STATE_S = 0.3
 #: Paper: "Vertical motion gets synchronized with 2ω_ru (trot gait)" (Fig. 8).
 PAPER_Y_HARMONIC = 2
 #: MODEL.md §2: expected foot-joint loop (m).
 MODEL_LOOP = {"x_min": 19.7e-3, "x_max": 75.0e-3, "y_min": -75.0e-3, "y_max": 2.0e-3}
-#: The paper's contact model: Eq. 8 acts at the pad tip only (Eqs. 5, 8, 9). Our default model
-#: (MODEL.md §3) also lets the foot joint and the pseudo-pivot touch the ground
-#: (``joint_contact = 1``); the ground figures use the paper's unless told otherwise.
-PAPER_GROUND_PARAMS = {"joint_contact": 0.0}
 #: EI of the "too low stiffness" statement and of the stiffest pad in the paper's optimum.
 LOW_EI = 2.83e-5
 STIFF_EI = 1.81e-3
@@ -101,7 +104,6 @@ _PAIR_STYLE = (
     ),
     ({"lw": 1.1, "ls": "--"}, {"ls": "none", "marker": ".", "ms": 3}),
 )
-ProgressFn = Callable[[int, int, str], None]
 
 
 def sweep_ei_values() -> list[tuple[float, float]]:
@@ -111,78 +113,6 @@ def sweep_ei_values() -> list[tuple[float, float]]:
 
 # --------------------------------------------------------------------------------------------
 # small utilities
-
-
-class _StderrProgress:
-    """A progress line on stderr: rewritten in place on a terminal, else one line per 8 runs."""
-
-    def __init__(self) -> None:
-        self._width = 0
-        self._tty = bool(getattr(sys.stderr, "isatty", lambda: False)())
-
-    def __call__(self, done: int, total: int, label: str) -> None:
-        line = f"Fig. 9 sweep: {done}/{total} runs  {label}"
-        if self._tty:
-            pad = max(0, self._width - len(line))
-            self._width = len(line)
-            sys.stderr.write("\r" + line + " " * pad + ("\n" if done >= total else ""))
-        elif done >= total or done % 8 == 0:
-            sys.stderr.write(line + "\n")
-        sys.stderr.flush()
-
-
-def _progress_fn(progress: bool | ProgressFn | None) -> ProgressFn | None:
-    if progress is None or progress is False:
-        return None
-    if progress is True:
-        return _StderrProgress()
-    if callable(progress):
-        return progress
-    raise InvalidParameterError(
-        f"progress must be None, a bool or a callable(done, total, label), got {progress!r}"
-    )
-
-
-def _finite_or_none(v: float | None) -> float | None:
-    if v is None:
-        return None
-    v = float(v)
-    return v if math.isfinite(v) else None
-
-
-def _fmt(v: object, digits: int = 6) -> str:
-    if v is None:
-        return ""
-    if isinstance(v, (bool, np.bool_)):
-        return str(int(bool(v)))
-    if isinstance(v, (int, np.integer)):
-        return str(int(v))
-    f = float(v)  # type: ignore[arg-type]
-    return f"{f:.{digits}g}" if math.isfinite(f) else ""
-
-
-def _write_csv(path: Path, header: Sequence[str], rows: Sequence[Sequence[object]]) -> None:
-    with path.open("w", newline="", encoding="utf-8") as fh:
-        w = csv.writer(fh)
-        w.writerow(header)
-        for row in rows:
-            w.writerow([_fmt(v) for v in row])
-
-
-def _save(fig: Figure, path: Path) -> None:
-    FigureCanvasAgg(fig)
-    fig.savefig(path, dpi=120)
-
-
-def _overrides_note(params: dict[str, float]) -> str:
-    """``", joint_contact = 0"``: the contact model and any parameter off its default (not EI)."""
-    defaults = default_params()
-    diff = [
-        f"{k} = {v:g}"
-        for k, v in sorted(params.items())
-        if k != "ei" and (defaults.get(k) != v or k in PAPER_GROUND_PARAMS)
-    ]
-    return (", " + ", ".join(diff)) if diff else ""
 
 
 def _stride(result: PlanarResult) -> int:
@@ -214,7 +144,7 @@ def _fig4(out: Path, loop: analysis.FootLoop) -> dict[str, Any]:
         for i in idx
     ]
     csv_path = out / "fig4_foot_trajectory.csv"
-    _write_csv(
+    write_csv(
         csv_path,
         [
             "crank_progress_deg",
@@ -279,7 +209,7 @@ def _fig4(out: Path, loop: analysis.FootLoop) -> dict[str, Any]:
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper left", fontsize=8.5)
     png_path = out / "fig4_foot_trajectory.png"
-    _save(fig, png_path)
+    save_figure(fig, png_path)
     return {"png": png_path, "csv": csv_path}
 
 
@@ -340,7 +270,7 @@ def _pad_figure(
             row += [series["theta_leg"][i, j], series[key][i, j], series["contact"][i, j]]
         rows.append(row)
     csv_path = out / f"{name}.csv"
-    _write_csv(csv_path, header, rows)
+    write_csv(csv_path, header, rows)
 
     period = 1.0 / run.running_freq_hz if run.running_freq_hz > 0 else 0.0
     fig = Figure(figsize=(8.0, 5.4), layout="constrained")
@@ -362,14 +292,14 @@ def _pad_figure(
     ax.set_ylabel(ylabel)
     ax.set_title(
         f"Fig. {fig_no}: {ylabel.split(' (')[0]} vs leg orientation\n"
-        f"EI = {_sci(run.params['ei'])} N m², f = {run.running_freq_hz:g} Hz, "
-        f"{_window_label(run)}{_overrides_note(run.params)}"
+        f"EI = {sci(run.params['ei'])} N m², f = {run.running_freq_hz:g} Hz, "
+        f"{_window_label(run)}{overrides_note(run.params)}"
     )
     ax.grid(True, alpha=0.3)
     ax.plot([], [], color="k", marker=r"$\rightarrow$", ls="none", ms=12, label="direction in time")
     ax.legend(loc="best", fontsize=8.5)
     png_path = out / f"{name}.png"
-    _save(fig, png_path)
+    save_figure(fig, png_path)
     return {"png": png_path, "csv": csv_path}
 
 
@@ -377,7 +307,7 @@ def _fig8(out: Path, run: PlanarResult) -> dict[str, Any]:
     s = _stride(run)
     t, x, y = run.t[::s], run.x[::s], run.y[::s]
     csv_path = out / "fig8_com.csv"
-    _write_csv(
+    write_csv(
         csv_path,
         ["t_s", "x_m", "y_m", "vx_m_s", "vy_m_s", "contact_pair0", "contact_pair1"],
         [
@@ -415,11 +345,11 @@ def _fig8(out: Path, run: PlanarResult) -> dict[str, Any]:
     ax_y.set_ylabel("y, COM height (mm)")
     ax_y.set_xlabel("time t (s)")
     ax_x.set_title(
-        f"Fig. 8: centre-of-mass position, EI = {_sci(run.params['ei'])} N m², "
-        f"f = {run.running_freq_hz:g} Hz\n({run.friction} friction{_overrides_note(run.params)})"
+        f"Fig. 8: centre-of-mass position, EI = {sci(run.params['ei'])} N m², "
+        f"f = {run.running_freq_hz:g} Hz\n({run.friction} friction{overrides_note(run.params)})"
     )
     png_path = out / "fig8_com.png"
-    _save(fig, png_path)
+    save_figure(fig, png_path)
     return {"png": png_path, "csv": csv_path}
 
 
@@ -437,7 +367,7 @@ def _sweep(
     for f in SWEEP_FREQS_HZ:
         for t_ratio, ei in eis:
             if progress is not None:
-                progress(done, total, f"f = {f:g} Hz, EI = {_sci(ei)} N m²")
+                progress(done, total, f"f = {f:g} Hz, EI = {sci(ei)} N m²")
             r = simulate(ei, f, duration=duration, friction=friction, **params)
             rows.append(
                 {
@@ -495,13 +425,13 @@ def _fig9(
     out: Path, rows: list[dict[str, Any]], friction: str, duration: float, note: str
 ) -> dict[str, Any]:
     csv_path = out / "fig9_distance_per_step.csv"
-    _write_csv(csv_path, _SWEEP_HEADER, [[r[c] for c in _SWEEP_COLUMNS] for r in rows])
+    write_csv(csv_path, _SWEEP_HEADER, [[r[c] for c in _SWEEP_COLUMNS] for r in rows])
 
     fig = Figure(figsize=(9.0, 5.6), layout="constrained")
     ax = fig.add_subplot()
     colors = matplotlib.colormaps["tab10"].colors
     markers = "osD^vP*"
-    ax.axvspan(7.65e-4, 1.81e-3, color="tab:green", alpha=0.08, lw=0)
+    ax.axvspan(*PAPER_OPTIMUM_EI, color="tab:green", alpha=0.08, lw=0)
     for k, f in enumerate(SWEEP_FREQS_HZ):
         sub = [r for r in rows if r["freq_hz"] == f]
         ei = np.array([r["ei"] for r in sub])
@@ -537,7 +467,7 @@ def _fig9(
         title="frequency",
     )
     png_path = out / "fig9_distance_per_step.png"
-    _save(fig, png_path)
+    save_figure(fig, png_path)
     return {"png": png_path, "csv": csv_path}
 
 
@@ -621,7 +551,7 @@ def _sweep_numbers(rows: list[dict[str, Any]]) -> dict[str, Any]:
             "decreases": dec,
             "pairs": pairs,
             "monotone_decreasing": analysis.is_monotone_decreasing(s),
-            "spearman_rho": _finite_or_none(analysis.spearman_rho(ei, s)),
+            "spearman_rho": finite_or_none(analysis.spearman_rho(ei, s)),
             "settled": [r["steady_state_time"] is not None for r in sub],
         }
     double = {
@@ -643,13 +573,6 @@ def _sweep_numbers(rows: list[dict[str, Any]]) -> dict[str, Any]:
 
 # --------------------------------------------------------------------------------------------
 # report
-
-
-def _sci(v: float, digits: int = 3) -> str:
-    """``7.65e-4`` style: ``digits`` significant figures, short exponent."""
-    mant, exp = f"{v:.{digits - 1}e}".split("e")
-    mant = mant.rstrip("0").rstrip(".") if "." in mant else mant
-    return f"{mant}e{int(exp)}"
 
 
 def _mm(v: float) -> str:
@@ -704,7 +627,7 @@ def _report(
     add("| paper statement | paper value | ours |")
     add("|---|---|---|")
     add(
-        f"| Fig. 8: steady state reached (EI {_sci(FIG_EI)} N m², {f:g} Hz) "
+        f"| Fig. 8: steady state reached (EI {sci(FIG_EI)} N m², {f:g} Hz) "
         f"| {PAPER_STEADY_STATE_S} s | {ss_txt} |"
     )
     ratio = fig["y_dominant_frequency_ratio"]
@@ -721,7 +644,7 @@ def _report(
         s_list = ", ".join(_mm(v) for v in tr["distance_per_step"])
         add(
             f"| Fig. 9: distance per step falls as EI rises ({fr:g} Hz) | monotone decrease "
-            f"| s = [{s_list}] mm for EI = {_sci(tr['ei'][0])} … {_sci(tr['ei'][-1])}; "
+            f"| s = [{s_list}] mm for EI = {sci(tr['ei'][0])} … {sci(tr['ei'][-1])}; "
             f"{tr['decreases']}/{tr['pairs']} steps decrease; "
             f"monotone: {'yes' if tr['monotone_decreasing'] else 'no'}; "
             f"Spearman ρ(EI, s) = {_opt(tr['spearman_rho'], '+.2f')} |"
@@ -731,9 +654,9 @@ def _report(
         for k, v in sweep["double_support"].items()
     )
     add(
-        f"| Fig. 9: double support (both pairs on the ground) at EI {_sci(LOW_EI)} N m² "
-        f"| overlapping contact at {_sci(LOW_EI)}, not at stiffer pads "
-        f"| double-support fraction at EI {_sci(sweep['low_ei'])} vs {_sci(sweep['stiff_ei'])}: "
+        f"| Fig. 9: double support (both pairs on the ground) at EI {sci(LOW_EI)} N m² "
+        f"| overlapping contact at {sci(LOW_EI)}, not at stiffer pads "
+        f"| double-support fraction at EI {sci(sweep['low_ei'])} vs {sci(sweep['stiff_ei'])}: "
         f"{ds} |"
     )
     pairs = fig["pairs"]
@@ -743,20 +666,20 @@ def _report(
         for j, p in enumerate(pairs)
     )
     add(
-        f"| Fig. 7: surface contact θ_ct < 0 during stance (EI {_sci(FIG_EI)}, {f:g} Hz) "
+        f"| Fig. 7: surface contact θ_ct < 0 during stance (EI {sci(FIG_EI)}, {f:g} Hz) "
         f"| θ_ct < 0 "
         f"| min θ_ct in stance {_opt(fig['min_theta_ct_stance_deg'], '.1f')}°; "
         f"θ_ct < 0 in {_opt(fig['stance_fraction_theta_ct_negative'], '.0%')} of stance "
         f"samples ({pair_txt}) |"
     )
     beyond = [r for r in sweep_rows if r["prbm_exceeded_fraction"] > 0.0]
-    beyond_ei = sorted({_sci(r["ei"]) for r in beyond}, key=float)
+    beyond_ei = sorted({sci(r["ei"]) for r in beyond}, key=float)
     worst = max(sweep_rows, key=lambda r: r["max_abs_theta_t_deg"])
     add(
         "| MODEL.md §3: PRBM valid for \\|θ_t\\| ≲ 60° | ≤ 60° "
         f"| sweep: {len(beyond)}/{len(sweep_rows)} runs exceed 60° "
         f"(EI {', '.join(beyond_ei) if beyond_ei else '—'}); largest "
-        f"{worst['max_abs_theta_t_deg']:.0f}° at EI {_sci(worst['ei'])}, "
+        f"{worst['max_abs_theta_t_deg']:.0f}° at EI {sci(worst['ei'])}, "
         f"{worst['freq_hz']:g} Hz, beyond 60° for "
         f"{worst['prbm_exceeded_fraction']:.0%} of that run; Figs. 6–8 run: "
         f"{max(p['max_abs_theta_t_deg'] for p in pairs):.1f}° |"
@@ -777,9 +700,9 @@ def _report(
     captions = {
         "fig4_png": "Fig. 4: foot-joint loop over one crank turn, undeflected pad every "
         f"{PAD_EVERY_DEG:.0f}° (leg frame)",
-        "fig6_png": f"Fig. 6: θ_t vs leg orientation, EI {_sci(FIG_EI)} N m², {f:g} Hz",
-        "fig7_png": f"Fig. 7: θ_ct vs leg orientation, EI {_sci(FIG_EI)} N m², {f:g} Hz",
-        "fig8_png": f"Fig. 8: COM x(t), y(t), EI {_sci(FIG_EI)} N m², {f:g} Hz",
+        "fig6_png": f"Fig. 6: θ_t vs leg orientation, EI {sci(FIG_EI)} N m², {f:g} Hz",
+        "fig7_png": f"Fig. 7: θ_ct vs leg orientation, EI {sci(FIG_EI)} N m², {f:g} Hz",
+        "fig8_png": f"Fig. 8: COM x(t), y(t), EI {sci(FIG_EI)} N m², {f:g} Hz",
         "fig9_png": "Fig. 9: distance per step vs EI, 1–7 Hz",
     }
     for key, caption in captions.items():
@@ -803,15 +726,15 @@ def _report(
     series = sweep_ei_values()
     for named in PAPER_NAMED_EI:
         t_ratio, ei = min(series, key=lambda s: abs(math.log(s[1] / named)))
-        add(f"| {_sci(named)} | {_sci(ei, 4)} | {t_ratio:g} | {100 * (ei / named - 1):+.1f} % |")
+        add(f"| {sci(named)} | {sci(ei, 4)} | {t_ratio:g} | {100 * (ei / named - 1):+.1f} % |")
     add("")
     add(
         "Figs. 6–8 use EI = 7.65e-4 exactly; the sweep's t = 3 point is "
-        f"{_sci(EI_BASE * 27, 4)}. Runs marked * did not reach a steady state "
+        f"{sci(EI_BASE * 27, 4)}. Runs marked * did not reach a steady state "
         "(their s is the mean over the second half of the run)."
     )
     add("")
-    header = "| f (Hz) | " + " | ".join(f"{_sci(ei)}" for _, ei in series) + " |"
+    header = "| f (Hz) | " + " | ".join(f"{sci(ei)}" for _, ei in series) + " |"
     add(header)
     add("|---" * (len(series) + 1) + "|")
     for fr in SWEEP_FREQS_HZ:
@@ -865,22 +788,6 @@ def _report(
 # entry point
 
 
-def _jsonable(obj: Any) -> Any:
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, Path):
-        return str(obj)
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (int, np.integer)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        return _finite_or_none(float(obj))
-    return obj
-
-
 def reproduce_ground(
     out_dir: str | os.PathLike[str],
     *,
@@ -920,19 +827,9 @@ def reproduce_ground(
         )
     if friction not in FRICTION_MODES:
         raise InvalidParameterError(f"friction must be one of {FRICTION_MODES}, got {friction!r}")
-    report_progress = _progress_fn(progress)
-    known = default_params()
-    overrides = {k: v for k, v in PAPER_GROUND_PARAMS.items() if k in known}
-    overrides.update(params or {})
-    if "ei" in overrides:
-        raise InvalidParameterError("params may not set ei: the figures choose it")
-    unknown = sorted(set(overrides) - set(known))
-    if unknown:
-        raise InvalidParameterError(f"unknown parameter {unknown[0]!r}")
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise InvalidParameterError(f"out_dir {str(out)!r} exists and is not a directory")
-    out.mkdir(parents=True, exist_ok=True)
+    report_progress = progress_fn(progress, "Fig. 9 sweep", "runs", every=8)
+    overrides = paper_overrides(params)
+    out = output_dir(out_dir)
 
     files: dict[str, Path] = {}
 
@@ -951,7 +848,7 @@ def reproduce_ground(
         files[f"fig8_{k}"] = v
 
     sweep_rows = _sweep(duration, friction, overrides, report_progress)
-    for k, v in _fig9(out, sweep_rows, friction, duration, _overrides_note(run.params)).items():
+    for k, v in _fig9(out, sweep_rows, friction, duration, overrides_note(run.params)).items():
         files[f"fig9_{k}"] = v
 
     fig_numbers = _fig_run_numbers(run)
@@ -973,7 +870,8 @@ def reproduce_ground(
         overrides,
     )
     files["manifest_json"] = out / "manifest.json"
-    manifest = _jsonable(
+    return write_manifest(
+        files["manifest_json"],
         {
             "figure": "ground",
             "out_dir": out.resolve(),
@@ -990,12 +888,8 @@ def reproduce_ground(
                     "steady_state_time": PAPER_STEADY_STATE_S,
                     "y_harmonic": PAPER_Y_HARMONIC,
                     "foot_loop": MODEL_LOOP,
-                    "optimum_ei": [7.65e-4, 1.81e-3],
+                    "optimum_ei": list(PAPER_OPTIMUM_EI),
                 },
             },
-        }
+        },
     )
-    files["manifest_json"].write_text(
-        json.dumps(manifest, indent=2, allow_nan=False) + "\n", encoding="utf-8"
-    )
-    return manifest

@@ -1,0 +1,196 @@
+"""What the paper reproductions share: the paper's constants, CSV/figure/manifest writing,
+progress on stderr, number formatting.
+
+This module is light (no matplotlib at import), so that library code such as
+:mod:`waterrunner.optimize` can use the paper's constants without loading the plotting stack.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import sys
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from waterrunner._core import default_params
+from waterrunner.errors import InvalidParameterError
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = [
+    "PAPER_GROUND_PARAMS",
+    "PAPER_NAMED_EI",
+    "PAPER_OPTIMUM_EI",
+    "ProgressFn",
+    "StderrProgress",
+    "finite_or_none",
+    "fmt",
+    "jsonable",
+    "output_dir",
+    "overrides_note",
+    "paper_overrides",
+    "progress_fn",
+    "save_figure",
+    "sci",
+    "write_csv",
+    "write_manifest",
+]
+
+#: The paper's contact model: Eq. 8 acts at the pad tip only (Eqs. 5, 8, 9). Our default model
+#: (MODEL.md §3) also lets the foot joint and the pseudo-pivot touch the ground
+#: (``joint_contact = 1``); the paper reproductions and the footpad study use the paper's unless
+#: told otherwise.
+PAPER_GROUND_PARAMS: Mapping[str, float] = {"joint_contact": 0.0}
+#: The EI values the paper names in the text (N m²).
+PAPER_NAMED_EI = (2.83e-5, 2.27e-4, 7.65e-4, 1.22e-3, 1.81e-3, 6e-3)
+#: §III-C: "Ψ is minimized at EI = 7.65e-4 ~ 1.81e-3 Pa m⁴ regardless of the choice of weights".
+PAPER_OPTIMUM_EI = (7.65e-4, 1.81e-3)
+
+ProgressFn = Callable[[int, int, str], None]
+"""``progress(done, total, label)``: called before each step and once with done == total."""
+
+
+class StderrProgress:
+    """A progress line on stderr: rewritten in place on a terminal; elsewhere one line per
+    ``every`` steps (and the last)."""
+
+    def __init__(self, title: str = "progress", unit: str = "runs", every: int = 8) -> None:
+        self._title = title
+        self._unit = unit
+        self._every = max(1, int(every))
+        self._width = 0
+        self._tty = bool(getattr(sys.stderr, "isatty", lambda: False)())
+
+    def __call__(self, done: int, total: int, label: str) -> None:
+        line = f"{self._title}: {done}/{total} {self._unit}  {label}"
+        if self._tty:
+            pad = max(0, self._width - len(line))
+            self._width = len(line)
+            sys.stderr.write("\r" + line + " " * pad + ("\n" if done >= total else ""))
+        elif done >= total or done % self._every == 0:
+            sys.stderr.write(line + "\n")
+        sys.stderr.flush()
+
+
+def progress_fn(
+    progress: bool | ProgressFn | None, title: str = "progress", unit: str = "runs", every: int = 8
+) -> ProgressFn | None:
+    """``True`` → a :class:`StderrProgress`; a callable → itself; ``None``/``False`` → None."""
+    if progress is None or progress is False:
+        return None
+    if progress is True:
+        return StderrProgress(title, unit, every)
+    if callable(progress):
+        return progress
+    raise InvalidParameterError(
+        f"progress must be None, a bool or a callable(done, total, label), got {progress!r}"
+    )
+
+
+def finite_or_none(v: float | None) -> float | None:
+    if v is None:
+        return None
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def fmt(v: object, digits: int = 6) -> str:
+    """A CSV cell: ints as ints, bools as 0/1, floats to ``digits`` significant figures, None
+    and non-finite values empty."""
+    if v is None:
+        return ""
+    if isinstance(v, (bool, np.bool_)):
+        return str(int(bool(v)))
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    f = float(v)  # type: ignore[arg-type]
+    return f"{f:.{digits}g}" if math.isfinite(f) else ""
+
+
+def write_csv(path: Path, header: Sequence[str], rows: Sequence[Sequence[object]]) -> None:
+    with path.open("w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        for row in rows:
+            w.writerow([fmt(v) for v in row])
+
+
+def save_figure(fig: Figure, path: Path) -> None:
+    """Render a ``matplotlib.figure.Figure`` with the Agg canvas (no pyplot, no display)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    FigureCanvasAgg(fig)
+    fig.savefig(path, dpi=120)
+
+
+def sci(v: float, digits: int = 3) -> str:
+    """``7.65e-4`` style: ``digits`` significant figures, short exponent."""
+    mant, exp = f"{v:.{digits - 1}e}".split("e")
+    mant = mant.rstrip("0").rstrip(".") if "." in mant else mant
+    return f"{mant}e{int(exp)}"
+
+
+def jsonable(obj: Any) -> Any:
+    """Paths to str, numpy scalars and arrays to Python, non-finite floats to None."""
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, np.ndarray):
+        return jsonable(obj.tolist())
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, Path):
+        return str(obj)
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        return finite_or_none(float(obj))
+    return obj
+
+
+def write_manifest(path: Path, manifest: dict[str, Any]) -> dict[str, Any]:
+    """Write ``manifest`` (made JSON-safe) to ``path`` and return the JSON-safe version."""
+    safe = jsonable(manifest)
+    path.write_text(json.dumps(safe, indent=2, allow_nan=False) + "\n", encoding="utf-8")
+    return safe
+
+
+def output_dir(out_dir: str | os.PathLike[str]) -> Path:
+    """The output folder, created if missing; an existing non-folder is an error."""
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise InvalidParameterError(f"out_dir {str(out)!r} exists and is not a directory")
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+def paper_overrides(params: Mapping[str, float] | None) -> dict[str, float]:
+    """:data:`PAPER_GROUND_PARAMS` updated with ``params``; ``ei`` and unknown names rejected."""
+    known = default_params()
+    overrides = {k: v for k, v in PAPER_GROUND_PARAMS.items() if k in known}
+    overrides.update(params or {})
+    if "ei" in overrides:
+        raise InvalidParameterError("params may not set ei: the figures choose it")
+    unknown = sorted(set(overrides) - set(known))
+    if unknown:
+        raise InvalidParameterError(f"unknown parameter {unknown[0]!r}")
+    return overrides
+
+
+def overrides_note(params: Mapping[str, float]) -> str:
+    """``", joint_contact = 0"``: the contact model and any parameter off its default (not EI)."""
+    defaults = default_params()
+    diff = [
+        f"{k} = {v:g}"
+        for k, v in sorted(params.items())
+        if k != "ei" and (defaults.get(k) != v or k in PAPER_GROUND_PARAMS)
+    ]
+    return (", " + ", ".join(diff)) if diff else ""
