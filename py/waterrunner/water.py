@@ -10,8 +10,9 @@ The numerics are in the native core; this module validates arguments and convert
   only on q = w L³/EI with w = pressure × width; for the follower load it reaches 0 at
   q ≈ 14.33 and is negative beyond (the beam curled past its clamp).
 - :func:`lift_reduction_percent` — Fig. 10's 100 (1 − l_d/l0), clipped to [0, 100].
-- :func:`peak_pressure` — the largest pad pressure D of Eq. 14 over the steady window of the
-  planar robot running on water at a frequency, measured with a rigid pad (``pressure_ei`` =
+- :func:`peak_pressure` — the per-cycle peak pad pressure D of Eq. 14 (averaged over the
+  cycles of the steady window) of the planar robot running on water at a frequency, measured
+  with a rigid pad (``pressure_ei`` =
   1 N m²) as the paper takes it from its rigid-foot water model; the beam then adds the
   compliance.
 - :func:`min_running_frequency` — bisection on the crank frequency for "stays up for 3 s".
@@ -222,8 +223,8 @@ def peak_pressure(
         freq_hz: Crank frequency (Hz), > 0, or a sequence of them (run in parallel).
         pressure_ei: Rigidity of the pad the pressure is measured with (N m²); default a rigid
             pad (1 N m²), so that the pressure is the rigid-foot load the beam then bends under.
-        duration: Simulated time of each run (s); the peak is over the run's steady window (a
-            robot that sinks reports its peak before sinking).
+        duration: Simulated time of each run (s); the per-cycle peaks are averaged over the
+            run's steady window (a robot that sinks reports its peaks before sinking).
         **params: Overrides of any other parameter (``waterrunner.default_params()``).
 
     Returns:

@@ -646,14 +646,16 @@ def _report(
     add("Decisions (MODEL.md §§5–7 and the core's footpad study):")
     add("")
     add(
-        f"- The pressure D of a water frequency (Eq. 14) is the peak over the steady window of "
-        f"the planar robot running on water with a rigid pad (EI = {cost.pressure_ei:g} N m²), "
+        f"- The pressure D of a water frequency (Eq. 14) is the peak of each crank cycle, "
+        "averaged over the cycles of the summary window, of the planar robot running on water "
+        f"with a rigid pad (EI = {cost.pressure_ei:g} N m²), "
         "as the paper takes it from a rigid-foot water model; the 40 mm cantilever of Fig. 10 "
         "(a planar elastica, uniform follower load D × pad width) then adds the compliance."
     )
     add(
-        "- l_d/l0 is clipped to [0, 1] (Fig. 10's reduction clipped at 100 %) in Fig. 10 and "
-        "in Ψ's water term alike."
+        "- l_d/l0 is clipped to [0, 1], and is 0 for a beam folded back past its clamp "
+        "(q = w L³/EI beyond 14.33) even where its spiral's tip projects forward again "
+        "(Fig. 10's 100 %), in Fig. 10 and in Ψ's water term alike."
     )
     add(
         "- s_max of a ground frequency is the largest distance per step over the EI values "
