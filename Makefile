@@ -23,6 +23,7 @@ $(VENV)/.installed: $(BIN)/activate pyproject.toml $(RUST_SOURCES)
 
 demo: $(VENV)/.installed
 	$(BIN)/waterrunner paper ground --out $(OUT)/ground
+	$(BIN)/waterrunner paper water --out $(OUT)/water
 
 test: lint test-rust test-python
 
