@@ -44,6 +44,26 @@ pub enum ModelError {
     /// An invalid terrain description.
     #[error("invalid terrain: {0}")]
     Terrain(String),
+    /// A caller's buffer (actions, observations, rewards, flags, a mask) has the wrong length.
+    #[error("buffer `{name}` has length {got}; expected {expected}")]
+    BufferLength {
+        /// Which buffer (the argument's name).
+        name: String,
+        /// The length it must have.
+        expected: usize,
+        /// The length it has.
+        got: usize,
+    },
+    /// An action element is NaN or infinite; nothing was stepped.
+    #[error("robot {robot}: action[{element}] = {value} is not finite")]
+    NonFiniteAction {
+        /// Index of the robot in its batch (0 for a single robot).
+        robot: usize,
+        /// Which element of its action.
+        element: usize,
+        /// The value given.
+        value: f64,
+    },
     /// The state became non-finite: the simulation blew up (step too large, or bad parameters).
     #[error("simulation diverged at t = {t:.6} s (non-finite {what})")]
     Diverged {
@@ -63,5 +83,8 @@ impl ModelError {
     }
     pub(crate) fn option(name: &str, value: f64, reason: &str) -> Self {
         Self::InvalidOption { name: name.to_owned(), value, reason: reason.to_owned() }
+    }
+    pub(crate) fn buffer(name: &str, expected: usize, got: usize) -> Self {
+        Self::BufferLength { name: name.to_owned(), expected, got }
     }
 }

@@ -34,6 +34,7 @@ pub mod pad;
 pub mod parallel;
 pub mod params;
 pub mod planar;
+pub mod rng;
 pub mod spatial;
 pub mod terrain;
 pub mod water;

@@ -73,24 +73,41 @@ impl Terrain {
     /// Consecutive segments `(surface, length_m)` from x = 0; adjacent segments of the same
     /// kind merge. Lengths must be finite and > 0.
     pub fn from_segments(parts: &[(Surface, Real)]) -> Result<Self, ModelError> {
+        let mut terrain = Self { segments: Vec::with_capacity(parts.len()) };
+        terrain.set_segments(parts)?;
+        Ok(terrain)
+    }
+
+    /// Replace the segments by `parts`, as [`Terrain::from_segments`] builds them, reusing this
+    /// terrain's storage: no allocation when it already holds `parts.len()` segments' room (an
+    /// episode's track is redrawn this way at every reset). On error `self` is unchanged.
+    pub fn set_segments(&mut self, parts: &[(Surface, Real)]) -> Result<(), ModelError> {
         if parts.is_empty() {
             return Err(ModelError::Terrain("a terrain needs at least one segment".into()));
         }
-        let mut segments: Vec<Segment> = Vec::with_capacity(parts.len());
+        if let Some((i, &(_, length))) =
+            parts.iter().enumerate().find(|(_, &(_, length))| !(length.is_finite() && length > 0.0))
+        {
+            return Err(ModelError::Terrain(format!(
+                "segment {i} has length {length}; it must be finite and > 0"
+            )));
+        }
+        let segments = &mut self.segments;
+        segments.clear();
         let mut x = 0.0;
-        for (i, &(surface, length)) in parts.iter().enumerate() {
-            if !(length.is_finite() && length > 0.0) {
-                return Err(ModelError::Terrain(format!(
-                    "segment {i} has length {length}; it must be finite and > 0"
-                )));
-            }
+        for &(surface, length) in parts {
             match segments.last_mut() {
                 Some(last) if last.surface == surface => last.end += length,
                 _ => segments.push(Segment { surface, start: x, end: x + length }),
             }
             x += length;
         }
-        Ok(Self { segments })
+        Ok(())
+    }
+
+    /// Bytes of segment storage this terrain holds on the heap.
+    pub fn heap_bytes(&self) -> usize {
+        self.segments.capacity() * std::mem::size_of::<Segment>()
     }
 
     /// The segments, in order.
@@ -161,5 +178,17 @@ mod tests {
         assert!(Terrain::from_segments(&[(Surface::Water, f64::NAN)]).is_err());
         assert!(Terrain::from_segments(&[]).is_err());
         assert!("lava".parse::<Surface>().is_err());
+    }
+
+    #[test]
+    fn set_segments_rebuilds_in_place_and_keeps_the_old_track_on_error() {
+        let mut t = Terrain::from_segments(&[(Surface::Ground, 1.0), (Surface::Water, 2.0)]).unwrap();
+        let bytes = t.heap_bytes();
+        t.set_segments(&[(Surface::Water, 0.5), (Surface::Ground, 0.25)]).unwrap();
+        assert_eq!(t.heap_bytes(), bytes, "storage reused");
+        assert_eq!(t.length(), 0.75);
+        assert_eq!(t.surface_at(0.1), Surface::Water);
+        assert!(t.set_segments(&[(Surface::Water, 1.0), (Surface::Ground, 0.0)]).is_err());
+        assert_eq!(t.length(), 0.75, "unchanged after an error");
     }
 }

@@ -17,6 +17,7 @@ pub fn to_py(err: ModelError) -> PyErr {
             ModelError::InvalidParam { .. } | ModelError::UnknownParam(_) => "InvalidParameterError",
             ModelError::InvalidOption { .. } | ModelError::InvalidChoice { .. } => "InvalidParameterError",
             ModelError::Linkage(_) | ModelError::Terrain(_) => "InvalidParameterError",
+            ModelError::BufferLength { .. } | ModelError::NonFiniteAction { .. } => "InvalidParameterError",
             ModelError::Diverged { .. } => "SimulationDivergedError",
         };
         match class(py, name) {
