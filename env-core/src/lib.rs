@@ -22,8 +22,10 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod batch;
 pub mod cantilever;
 pub mod contact;
+pub mod env;
 pub mod error;
 pub mod footpad;
 pub mod integrator;
@@ -43,10 +45,16 @@ pub use error::ModelError;
 
 /// The names most users need, in one import.
 pub mod prelude {
+    pub use crate::batch::{Batch, BatchInfo};
     pub use crate::contact::FrictionMode;
+    pub use crate::env::{
+        EnvConfig, EpisodeEnd, RobotEnv, RobotState, StepInfo, TerrainPreset, ACTION_DIM, OBS_DIM, OBS_NAMES,
+    };
     pub use crate::error::ModelError;
     pub use crate::linkage::{LegKinematics, Linkage};
     pub use crate::params::Params;
     pub use crate::planar::{PlanarConfig, PlanarModel, PlanarRun, PlanarSummary};
+    pub use crate::rng::Rng;
+    pub use crate::spatial::{Command, SpatialModel, SpatialOptions};
     pub use crate::terrain::{Surface, Terrain};
 }

@@ -1,0 +1,9 @@
+//! N robots stepped together (issue 5): [`Batch`] owns their states and writes observations,
+//! rewards and flags into the caller's buffers; [`BatchInfo`] is the per-robot information in
+//! struct-of-arrays form.
+
+mod info;
+mod robots;
+
+pub use info::BatchInfo;
+pub use robots::Batch;

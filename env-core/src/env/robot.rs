@@ -1,0 +1,358 @@
+//! One robot's environment, brax-style: a [`RobotEnv`] holds only what is fixed at construction
+//! (the validated configuration and the base model), and every episode's data lives in a
+//! [`RobotState`] that [`RobotEnv::reset`] makes and [`RobotEnv::step`] advances. The step is a
+//! function of (env, state, action) alone: the same state and action give the same next state,
+//! bit for bit. A batch ([`crate::batch::Batch`]) is a `Vec<RobotState>` stepped by this code.
+//!
+//! **Reset.** The robot starts upright and at rest at x = 0 (the start of the track: for `mixed`,
+//! on the first ground segment), its lowest point `reset_clearance` above the surface, cranks at
+//! the phases of the initial command — a trot at `initial_freq_hz` — and already turning at that
+//! frequency, pads undeflected. Its RNG then supplies, in this fixed order: the track (three
+//! draws, `mixed` only), the randomised parameters (five draws, always, see
+//! [`crate::env::Randomization::apply`]) and the reset perturbations (five draws, always: crank
+//! phase, yaw, v_x, v_y, drop height; see [`crate::env::ResetNoise`]).
+//!
+//! **Step.** The action becomes a command ([`crate::env::action`]) held for `control_dt`, i.e.
+//! `control_dt / dt` physics steps. After each physics step the episode ends, and the control
+//! step stops there, on the first of: a non-finite state (`Diverged`: the spatial model refused
+//! the step, the state is the last finite one), the body box in water (`Sank`:
+//! `StepReport::body_depth > 0`), |roll| or |pitch| beyond the thresholds (`Flipped`), the COM at
+//! or past the track's end x ≥ `Terrain::length()` (`Success`). After the control step,
+//! `max_steps` control steps without an end truncate the episode (`Truncated`).
+//!
+//! **After the end.** A finished robot stays finished until it is reset: a step leaves its state
+//! as it is, writes its final observation again, pays reward 0 and repeats its
+//! terminated/truncated flags.
+//!
+//! **No allocation in `step`.** The state has fixed size; the terrain is read, not rebuilt; the
+//! spatial model's step works on fixed-size arrays. (Only a diverging step formats its error
+//! message, once per episode.) A reset reuses the terrain's storage and, without domain
+//! randomisation, the model; with randomisation it rebuilds the model, whose parameter
+//! validation allocates a little.
+
+use crate::env::action::command_of;
+use crate::env::config::EnvConfig;
+use crate::env::observation::{write_observation, OBS_DIM};
+use crate::env::reward::RewardTerms;
+use crate::error::ModelError;
+use crate::math::Real;
+use crate::rng::Rng;
+use crate::spatial::{idx, Command, SpatialModel, SpatialState, LEGS};
+use crate::terrain::{Surface, Terrain};
+use nalgebra::UnitQuaternion;
+
+/// How an episode ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EpisodeEnd {
+    /// Reached the end of the track (terminated, a success).
+    Success,
+    /// |roll| or |pitch| beyond the thresholds (terminated).
+    Flipped,
+    /// The body box went into the water (terminated).
+    Sank,
+    /// The state went non-finite (terminated).
+    Diverged,
+    /// `max_steps` control steps without another end (truncated, not terminated).
+    Truncated,
+}
+
+impl EpisodeEnd {
+    /// A failure: flipped, sank or diverged.
+    pub fn is_failure(self) -> bool {
+        matches!(self, Self::Flipped | Self::Sank | Self::Diverged)
+    }
+}
+
+/// What one control step (or the reset) produced, kept with the robot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepInfo {
+    /// The reward (the sum of `terms`).
+    pub reward: Real,
+    /// The reward's weighted terms.
+    pub terms: RewardTerms,
+    /// Mean forward COM speed over the control step (m/s).
+    pub forward_speed: Real,
+    /// Mean absolute crank power Σ|P_i| over the control step (W).
+    pub power: Real,
+    /// COM x travelled since the reset (m).
+    pub distance: Real,
+    /// Surface under the COM at the end of the step.
+    pub body_surface: Surface,
+    /// Roll at the end of the step (rad).
+    pub roll: Real,
+    /// Pitch at the end of the step (rad).
+    pub pitch: Real,
+    /// Per leg, touching or wet at the last physics step (all false at reset).
+    pub contact: [bool; LEGS],
+    /// Control steps since the reset.
+    pub steps: u32,
+    /// How the episode ended, if it has.
+    pub end: Option<EpisodeEnd>,
+}
+
+impl StepInfo {
+    /// Whether the episode has terminated (any end but truncation).
+    pub fn terminated(&self) -> bool {
+        matches!(self.end, Some(e) if e != EpisodeEnd::Truncated)
+    }
+    /// Whether the episode was truncated.
+    pub fn truncated(&self) -> bool {
+        self.end == Some(EpisodeEnd::Truncated)
+    }
+    /// Whether it ended by reaching the end of the track.
+    pub fn is_success(&self) -> bool {
+        self.end == Some(EpisodeEnd::Success)
+    }
+    /// Whether the episode is over (terminated or truncated).
+    pub fn done(&self) -> bool {
+        self.end.is_some()
+    }
+}
+
+/// Everything of one robot's episode, in one contiguous record (only the track's few segments
+/// live on the heap, allocated once and reused at every reset).
+#[derive(Debug, Clone)]
+pub struct RobotState {
+    /// The physical state.
+    pub physics: SpatialState,
+    /// The command being held.
+    pub command: Command,
+    /// The last step's (or the reset's) outcome.
+    pub info: StepInfo,
+    /// This robot's random stream (continues across its resets).
+    pub rng: Rng,
+    /// COM x at the reset (m).
+    pub start_x: Real,
+    model: SpatialModel,
+    terrain: Terrain,
+}
+
+impl RobotState {
+    /// The model of this episode (with its randomised parameters).
+    pub fn model(&self) -> &SpatialModel {
+        &self.model
+    }
+    /// The track of this episode.
+    pub fn terrain(&self) -> &Terrain {
+        &self.terrain
+    }
+    /// Bytes of this robot's state: the record plus its track's heap storage.
+    pub fn bytes(&self) -> usize {
+        std::mem::size_of::<Self>() + self.terrain.heap_bytes()
+    }
+}
+
+/// The environment of one robot: configuration and base model, immutable while stepping.
+#[derive(Debug, Clone)]
+pub struct RobotEnv {
+    config: EnvConfig,
+    substeps: u32,
+    model: SpatialModel,
+}
+
+impl RobotEnv {
+    /// The environment of `config` (validated).
+    pub fn new(config: EnvConfig) -> Result<Self, ModelError> {
+        let substeps = config.validate()?;
+        let model = SpatialModel::new(config.params.clone(), config.options)?;
+        Ok(Self { config, substeps, model })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &EnvConfig {
+        &self.config
+    }
+
+    /// Physics steps per control step.
+    pub fn substeps(&self) -> u32 {
+        self.substeps
+    }
+
+    /// The model with the configured (not randomised) parameters.
+    pub fn base_model(&self) -> &SpatialModel {
+        &self.model
+    }
+
+    /// A new episode drawn from `rng` (which the state keeps and continues).
+    pub fn reset(&self, rng: Rng) -> Result<RobotState, ModelError> {
+        let command = Command::trot(self.config.initial_freq_hz);
+        let physics = self.model.initial_state(&command, 0.0, 0.0, 0.0)?;
+        let mut terrain = Terrain::default();
+        if self.config.terrain.is_random() {
+            // Room for the drawn track, filled in by the reset below.
+            terrain = Terrain::from_segments(&[
+                (Surface::Ground, 1.0),
+                (Surface::Water, 1.0),
+                (Surface::Ground, 1.0),
+            ])?;
+        } else {
+            self.config.terrain.build_into(&mut terrain, &mut Rng::new(0))?;
+        }
+        let info = blank_info(Surface::Ground);
+        let mut state =
+            RobotState { physics, command, info, rng, start_x: 0.0, model: self.model.clone(), terrain };
+        self.reset_in_place(&mut state)?;
+        Ok(state)
+    }
+
+    /// Start a new episode in `state`, drawing from its own RNG (see the module docs for what is
+    /// drawn, in which order).
+    pub fn reset_in_place(&self, state: &mut RobotState) -> Result<(), ModelError> {
+        let c = &self.config;
+        let rng = &mut state.rng;
+        if c.terrain.is_random() {
+            c.terrain.build_into(&mut state.terrain, rng)?;
+        }
+        if c.randomization.is_enabled() {
+            let mut params = c.params.clone();
+            c.randomization.apply(&mut params, rng);
+            state.model = SpatialModel::new(params, c.options)?;
+        } else {
+            // Same number of draws either way.
+            c.randomization.apply(&mut c.params.clone(), rng);
+        }
+        let n = &c.reset_noise;
+        let phase = rng.uniform(-n.crank_phase, n.crank_phase);
+        let yaw = rng.uniform(-n.yaw, n.yaw);
+        let vx = rng.uniform(-n.velocity, n.velocity);
+        let vy = rng.uniform(-n.velocity, n.velocity);
+        let lift = rng.uniform(0.0, n.height);
+        let command = Command::trot(c.initial_freq_hz);
+        let mut physics = state.model.initial_state(&command, 0.0, phase, c.reset_clearance + lift)?;
+        let q = UnitQuaternion::from_euler_angles(0.0, 0.0, yaw);
+        let q = q.quaternion();
+        physics.x[idx::QUAT..idx::QUAT + 4].copy_from_slice(&[q.i, q.j, q.k, q.w]);
+        physics.x[idx::VEL] = vx;
+        physics.x[idx::VEL + 1] = vy;
+        state.start_x = physics.x[idx::POS];
+        state.info = blank_info(state.terrain.surface_at(state.start_x));
+        state.physics = physics;
+        state.command = command;
+        Ok(())
+    }
+
+    /// Write the observation of `state` into `obs` (length [`OBS_DIM`]); returns whether it was
+    /// finite (non-finite entries are written as 0).
+    pub fn observe(&self, state: &RobotState, obs: &mut [f32]) -> bool {
+        write_observation(
+            obs,
+            &state.model,
+            &state.terrain,
+            &state.physics,
+            &state.command,
+            &state.info.contact,
+        )
+    }
+
+    /// One control step under `action` (length 4; see [`crate::env::action`]), writing the new
+    /// observation into `obs` (length [`OBS_DIM`]); the outcome is then in `state.info`. A
+    /// non-finite action or a wrong buffer length is an error and leaves `state` unchanged.
+    pub fn step(&self, state: &mut RobotState, action: &[f32], obs: &mut [f32]) -> Result<(), ModelError> {
+        if obs.len() != OBS_DIM {
+            return Err(ModelError::buffer("obs", OBS_DIM, obs.len()));
+        }
+        let command = command_of(action, 0)?;
+        self.advance(state, &command, obs);
+        Ok(())
+    }
+
+    /// One control step under `command` (infallible: failures of the physics end the episode).
+    ///
+    /// # Panics
+    /// If `obs.len() != OBS_DIM`.
+    pub fn advance(&self, state: &mut RobotState, command: &Command, obs: &mut [f32]) {
+        if state.info.done() {
+            let info = &mut state.info;
+            info.reward = 0.0;
+            info.terms = RewardTerms::default();
+            info.forward_speed = 0.0;
+            info.power = 0.0;
+            self.observe(state, obs);
+            return;
+        }
+        let c = &self.config;
+        let (model, terrain) = (&state.model, &state.terrain);
+        let physics = &mut state.physics;
+        let (max_roll, max_pitch) = (c.termination.max_roll, c.termination.max_pitch);
+        let x_start = physics.x[idx::POS];
+        let mut energy = 0.0;
+        let mut contact = state.info.contact;
+        let mut end = None;
+        for _ in 0..self.substeps {
+            match model.step(terrain, physics, command, c.dt) {
+                Ok(report) => {
+                    energy += report.power.iter().map(|p| p.abs()).sum::<Real>() * c.dt;
+                    contact = report.contact;
+                    if report.body_depth > 0.0 {
+                        end = Some(EpisodeEnd::Sank);
+                        break;
+                    }
+                }
+                Err(_) => {
+                    end = Some(EpisodeEnd::Diverged);
+                    break;
+                }
+            }
+            let (roll, pitch, _) = physics.orientation().euler_angles();
+            if roll.abs() > max_roll || pitch.abs() > max_pitch {
+                end = Some(EpisodeEnd::Flipped);
+                break;
+            }
+            if physics.x[idx::POS] >= terrain.length() {
+                end = Some(EpisodeEnd::Success);
+                break;
+            }
+        }
+        let x_end = physics.x[idx::POS];
+        let (roll, pitch, _) = physics.orientation().euler_angles();
+        let steps = state.info.steps + 1;
+        if end.is_none() && c.max_steps.is_some_and(|m| steps >= m) {
+            end = Some(EpisodeEnd::Truncated);
+        }
+        state.command = *command;
+        state.info.contact = contact;
+        if !self.observe(state, obs) {
+            end = Some(EpisodeEnd::Diverged);
+        }
+        let forward_speed = (x_end - x_start) / c.control_dt;
+        let power = energy / c.control_dt;
+        let failed = end.is_some_and(EpisodeEnd::is_failure);
+        let mut terms = RewardTerms::new(&c.reward, forward_speed, power, roll, pitch, failed);
+        let mut info = StepInfo {
+            reward: terms.total(),
+            terms,
+            forward_speed,
+            power,
+            distance: x_end - state.start_x,
+            body_surface: state.terrain.surface_at(x_end),
+            roll,
+            pitch,
+            contact,
+            steps,
+            end,
+        };
+        if !(terms.is_finite() && info.reward.is_finite() && info.distance.is_finite()) {
+            // Unreachable from a finite state; keep every output finite all the same.
+            terms = RewardTerms::default();
+            info = StepInfo { reward: 0.0, terms, forward_speed: 0.0, power: 0.0, distance: 0.0, ..info };
+            info.end = Some(EpisodeEnd::Diverged);
+        }
+        state.info = info;
+    }
+}
+
+fn blank_info(body_surface: Surface) -> StepInfo {
+    StepInfo {
+        reward: 0.0,
+        terms: RewardTerms::default(),
+        forward_speed: 0.0,
+        power: 0.0,
+        distance: 0.0,
+        body_surface,
+        roll: 0.0,
+        pitch: 0.0,
+        contact: [false; LEGS],
+        steps: 0,
+        end: None,
+    }
+}
