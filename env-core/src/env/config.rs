@@ -126,7 +126,9 @@ impl TerrainPreset {
     }
 
     /// The track of an episode, drawn from `rng` when the preset is random, written into
-    /// `terrain` (reusing its storage). Draws nothing for the fixed presets.
+    /// `terrain`. Draws nothing for the fixed presets. `mixed` and `segments` reuse the
+    /// terrain's storage; `ground` and `water` replace it (one small allocation), which is why a
+    /// robot builds its track once at creation and redraws only a random one at each reset.
     pub fn build_into(&self, terrain: &mut Terrain, rng: &mut Rng) -> Result<(), ModelError> {
         match self {
             Self::Ground => *terrain = Terrain::uniform(Surface::Ground),
