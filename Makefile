@@ -41,6 +41,11 @@ test-python: $(VENV)/.installed
 
 test-slow: $(VENV)/.installed
 	$(PY) -m pytest -q -m slow
+	cargo test -p env-core -- --ignored
+
+# Speed figures of the README: criterion benches of env-core (about 30 s).
+bench:
+	cargo bench -p env-core --bench batch
 
 clean:
 	rm -rf $(VENV) target $(OUT) py/waterrunner/_core*.so

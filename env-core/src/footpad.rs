@@ -6,7 +6,7 @@
 //! Decisions (MODEL §7 and where it is silent):
 //! - The pressure of a frequency is the peak of D (Eq. 14) over the steady window of the planar
 //!   robot running on water with a rigid pad (`pressure_ei`, default 1 N m²), as the paper takes
-//!   it from its rigid-foot water model [8]; the beam analysis then adds the compliance.
+//!   it from its rigid-foot water model (its ref. 8); the beam analysis then adds the compliance.
 //! - The water term uses the lifting length ratio: l_d/l0 clipped to [0, 1], and 0 for a beam
 //!   folded back past its clamp (a reduction of 100 %, as in Fig. 10).
 //! - s_max of a frequency is the largest distance per step over the EI values of the sweep.

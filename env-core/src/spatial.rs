@@ -1,7 +1,7 @@
 //! The spatial robot (MODEL §9): a 6-DoF rigid body carrying four legs whose cranks are driven
 //! independently by the phase controller of [`crate::motor`], a passive tail with its pad, and the
 //! body box, on a [`Terrain`] of ground and water. Owns the state layout, the equations of
-//! motion and one physics step; batching, observations and rewards live in [`crate::batch`].
+//! motion and one physics step; observations and rewards live in [`crate::env`], batching in [`crate::batch`].
 //!
 //! Every leg is the planar model's leg — the same linkage, PRBM pad, contact law and water
 //! forces — mounted in the body's sagittal (x–z) plane at its hip: crank axes at x = ±l6/2,
