@@ -168,3 +168,16 @@ def test_the_robot_runs_forward_at_every_paper_frequency():
         run = simulate(1.22e-3, float(f), duration=3.0, **PAPER_CONTACT)
         assert run.mean_speed > 0.0, f
         assert 0.02 < run.distance_per_step < 0.2, f
+
+
+def test_double_support_appears_only_with_the_softest_pad():
+    """Paper Fig. 9: at EI 2.83e-5 contact lasts so long that both diagonals overlap.
+
+    At 2 Hz only the softest pad has double support; stiffer pads never have both pairs down.
+    (At 1 Hz every pad walks with ~3 % double support, and above 2 Hz none has any.)
+    """
+    soft, *stiffer = (
+        simulate(ei, 2.0, duration=6.0, **PAPER_CONTACT).double_support_fraction for ei in PAPER_EI
+    )
+    assert soft > 0.01
+    assert all(s == 0.0 for s in stiffer), stiffer
