@@ -128,6 +128,31 @@ impl Batch {
         Ok(())
     }
 
+    /// New episodes for the robots where `mask` is true; robot `i` first restarts its random
+    /// stream from `Rng::for_robot(s, 0)` when `seeds[i]` is `Some(s)` — the stream of a batch
+    /// of one reset with seed `s`, so that robot `i` seeded `s + i` replays a single robot
+    /// seeded `s + i` (Gymnasium's vector seeding) — and continues its own stream when `None`.
+    /// Writes the reset robots' observation rows and leaves the other rows untouched.
+    pub fn reset_seeded(
+        &mut self,
+        mask: &[bool],
+        seeds: &[Option<u64>],
+        obs_out: &mut [f32],
+    ) -> Result<(), ModelError> {
+        check("mask", self.len(), mask.len())?;
+        check("seeds", self.len(), seeds.len())?;
+        check("obs_out", self.len() * OBS_DIM, obs_out.len())?;
+        let rows = self.robots.iter_mut().zip(obs_out.chunks_exact_mut(OBS_DIM)).zip(mask.iter().zip(seeds));
+        for ((robot, obs), (_, seed)) in rows.filter(|(_, (&m, _))| m) {
+            if let Some(seed) = *seed {
+                robot.rng = Rng::for_robot(seed, 0);
+            }
+            self.env.reset_in_place(robot)?;
+            self.env.observe(robot, obs);
+        }
+        Ok(())
+    }
+
     /// Write every robot's current observation.
     pub fn observe(&self, obs_out: &mut [f32]) -> Result<(), ModelError> {
         check("obs_out", self.len() * OBS_DIM, obs_out.len())?;
