@@ -2,6 +2,9 @@
 //! list; each function converts arguments and arrays, releases the GIL while env-core works,
 //! and maps errors in one place (`errors.rs`).
 
+mod batch;
+mod config;
+mod constants;
 mod errors;
 mod planar;
 mod water;
@@ -19,6 +22,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(water::peak_pressures, m)?)?;
     m.add_function(wrap_pyfunction!(water::footpad_cost, m)?)?;
     m.add_function(wrap_pyfunction!(water::min_running_frequency, m)?)?;
+    m.add_class::<batch::PyBatch>()?;
+    m.add_function(wrap_pyfunction!(config::default_env_config, m)?)?;
+    constants::add(m)?;
     m.add("PLANAR_DEFAULT_DT", env_core::planar::PlanarConfig::DEFAULT_DT_S)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

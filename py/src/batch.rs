@@ -1,0 +1,263 @@
+//! `waterrunner._core.Batch`: env-core's [`Batch`] of N robots. Inputs are read in place (a
+//! C-contiguous float32 `(N, 4)` action array is not copied) and outputs are written into the
+//! caller's arrays; every call into the core runs with the GIL released, on a dedicated rayon
+//! pool of `num_threads` threads when one was asked for (else rayon's global pool), and with
+//! panics caught, so none crosses into Python.
+
+use crate::config;
+use crate::errors::to_py;
+use env_core::batch::{Batch, BatchInfo};
+use env_core::env::{ACTION_DIM, OBS_DIM};
+use env_core::ModelError;
+use numpy::PyUntypedArrayMethods;
+use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray1, PyReadwriteArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// A batch of robots sharing one configuration.
+#[pyclass(module = "waterrunner._core", name = "Batch")]
+pub struct PyBatch {
+    batch: Batch,
+    pool: Option<Arc<rayon::ThreadPool>>,
+    info: BatchInfo,
+}
+
+fn bad_value(name: &str, value: String, reason: &str) -> PyErr {
+    to_py(ModelError::InvalidChoice { name: name.to_owned(), value, reason: reason.to_owned() })
+}
+
+fn check_shape(name: &str, shape: &[usize], expected: &[usize]) -> PyResult<()> {
+    if shape == expected {
+        Ok(())
+    } else {
+        Err(bad_value(name, format!("array of shape {shape:?}"), &format!("expected shape {expected:?}")))
+    }
+}
+
+fn contiguous<T>(name: &str, r: Result<T, numpy::AsSliceError>) -> PyResult<T> {
+    r.map_err(|_| bad_value(name, "a non-contiguous array".into(), "must be C-contiguous"))
+}
+
+/// Run `work` without the GIL, on `pool` if any, turning a panic into a `WaterrunnerError`.
+fn run<T: Send>(
+    py: Python<'_>,
+    pool: Option<&rayon::ThreadPool>,
+    work: impl FnOnce() -> Result<T, ModelError> + Send,
+) -> PyResult<T> {
+    let outcome = py.detach(|| {
+        catch_unwind(AssertUnwindSafe(|| match pool {
+            Some(pool) => pool.install(work),
+            None => work(),
+        }))
+    });
+    match outcome {
+        Ok(result) => result.map_err(to_py),
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            let cls = py.import("waterrunner.errors")?.getattr("WaterrunnerError")?;
+            Err(PyErr::from_value(cls.call1((format!("internal error in env-core (a bug): {what}"),))?))
+        }
+    }
+}
+
+impl PyBatch {
+    fn n(&self) -> usize {
+        self.batch.len()
+    }
+}
+
+#[pymethods]
+impl PyBatch {
+    /// `num_envs` robots of `config` (a dict of overrides of `default_env_config()`), on
+    /// `num_threads` dedicated threads (`None`: rayon's global pool).
+    #[new]
+    #[pyo3(signature = (num_envs, config=None, num_threads=None))]
+    fn new(
+        py: Python<'_>,
+        num_envs: i64,
+        config: Option<&Bound<'_, PyDict>>,
+        num_threads: Option<i64>,
+    ) -> PyResult<Self> {
+        if num_envs < 1 {
+            return Err(bad_value("num_envs", num_envs.to_string(), "must be >= 1"));
+        }
+        let pool = match num_threads {
+            None => None,
+            Some(k) if k < 1 => return Err(bad_value("num_threads", k.to_string(), "must be >= 1 or None")),
+            Some(k) => Some(Arc::new(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(k as usize)
+                    .thread_name(|i| format!("waterrunner-{i}"))
+                    .build()
+                    .map_err(|e| bad_value("num_threads", k.to_string(), &e.to_string()))?,
+            )),
+        };
+        let cfg = config::from_dict(config)?;
+        config::validate(&cfg)?;
+        let n = num_envs as usize;
+        let batch = run(py, pool.as_deref(), move || Batch::new(cfg, n))?;
+        Ok(Self { batch, pool, info: BatchInfo::new(n) })
+    }
+
+    /// Number of robots.
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.n()
+    }
+
+    /// Threads of the dedicated pool, or `None` for rayon's global pool.
+    #[getter]
+    fn num_threads(&self) -> Option<usize> {
+        self.pool.as_ref().map(|p| p.current_num_threads())
+    }
+
+    /// Physics steps per control step.
+    #[getter]
+    fn substeps(&self) -> u32 {
+        self.batch.env().substeps()
+    }
+
+    /// Bytes of one robot's state.
+    #[getter]
+    fn state_bytes_per_robot(&self) -> usize {
+        self.batch.state_bytes_per_robot()
+    }
+
+    /// The full configuration in use, as a dict.
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        config::to_dict(py, self.batch.env().config())
+    }
+
+    /// New episodes where `mask` (default: all) is true, robot i reseeded with `seeds[i]` when it
+    /// is not None; writes those robots' rows of `obs_out` (N × OBS_DIM float32).
+    #[pyo3(signature = (obs_out, mask=None, seeds=None))]
+    fn reset(
+        &mut self,
+        py: Python<'_>,
+        mut obs_out: PyReadwriteArray2<'_, f32>,
+        mask: Option<PyReadonlyArray1<'_, bool>>,
+        seeds: Option<Vec<Option<u64>>>,
+    ) -> PyResult<()> {
+        let n = self.n();
+        check_shape("obs_out", obs_out.shape(), &[n, OBS_DIM])?;
+        let all = vec![true; n];
+        let mask = match &mask {
+            Some(m) => {
+                check_shape("mask", m.shape(), &[n])?;
+                contiguous("mask", m.as_slice())?
+            }
+            None => &all[..],
+        };
+        let seeds = seeds.unwrap_or_else(|| vec![None; n]);
+        let obs = contiguous("obs_out", obs_out.as_slice_mut())?;
+        let batch = &mut self.batch;
+        run(py, self.pool.as_deref(), || batch.reset_seeded(mask, &seeds, obs))
+    }
+
+    /// Write every robot's current observation into `obs_out` (N × OBS_DIM float32).
+    fn observe(&self, py: Python<'_>, mut obs_out: PyReadwriteArray2<'_, f32>) -> PyResult<()> {
+        check_shape("obs_out", obs_out.shape(), &[self.n(), OBS_DIM])?;
+        let obs = contiguous("obs_out", obs_out.as_slice_mut())?;
+        let batch = &self.batch;
+        run(py, None, || batch.observe(obs))
+    }
+
+    /// One control step of every robot under `actions` (N × 4 float32, clipped to [-1, 1];
+    /// NaN/inf raise and nothing moves), writing observations, rewards and flags.
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        actions: PyReadonlyArray2<'_, f32>,
+        mut obs_out: PyReadwriteArray2<'_, f32>,
+        mut reward_out: PyReadwriteArray1<'_, f32>,
+        mut terminated_out: PyReadwriteArray1<'_, bool>,
+        mut truncated_out: PyReadwriteArray1<'_, bool>,
+    ) -> PyResult<()> {
+        let n = self.n();
+        check_shape("actions", actions.shape(), &[n, ACTION_DIM])?;
+        check_shape("obs_out", obs_out.shape(), &[n, OBS_DIM])?;
+        check_shape("reward_out", reward_out.shape(), &[n])?;
+        check_shape("terminated_out", terminated_out.shape(), &[n])?;
+        check_shape("truncated_out", truncated_out.shape(), &[n])?;
+        let actions = contiguous("actions", actions.as_slice())?;
+        let obs = contiguous("obs_out", obs_out.as_slice_mut())?;
+        let reward = contiguous("reward_out", reward_out.as_slice_mut())?;
+        let terminated = contiguous("terminated_out", terminated_out.as_slice_mut())?;
+        let truncated = contiguous("truncated_out", truncated_out.as_slice_mut())?;
+        let batch = &mut self.batch;
+        run(py, self.pool.as_deref(), || batch.step(actions, obs, reward, terminated, truncated))
+    }
+
+    /// The last step's (or reset's) per-robot information: a dict of fresh arrays of length N
+    /// (`reward_forward`, `reward_energy`, `reward_attitude`, `reward_alive`, `forward_speed`,
+    /// `power`, `distance` float32; `body_surface` uint8, 0 ground, 1 water; `is_success`,
+    /// `flipped`, `sank`, `diverged` bool; `steps` uint32).
+    fn info<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.batch.write_info(&mut self.info).map_err(to_py)?;
+        let i = &self.info;
+        let d = PyDict::new(py);
+        d.set_item("reward_forward", PyArray1::from_slice(py, &i.reward_forward))?;
+        d.set_item("reward_energy", PyArray1::from_slice(py, &i.reward_energy))?;
+        d.set_item("reward_attitude", PyArray1::from_slice(py, &i.reward_attitude))?;
+        d.set_item("reward_alive", PyArray1::from_slice(py, &i.reward_alive))?;
+        d.set_item("forward_speed", PyArray1::from_slice(py, &i.forward_speed))?;
+        d.set_item("power", PyArray1::from_slice(py, &i.power))?;
+        d.set_item("distance", PyArray1::from_slice(py, &i.distance))?;
+        d.set_item("body_surface", PyArray1::from_slice(py, &i.body_surface))?;
+        d.set_item("is_success", PyArray1::from_slice(py, &i.is_success))?;
+        d.set_item("flipped", PyArray1::from_slice(py, &i.flipped))?;
+        d.set_item("sank", PyArray1::from_slice(py, &i.sank))?;
+        d.set_item("diverged", PyArray1::from_slice(py, &i.diverged))?;
+        d.set_item("steps", PyArray1::from_slice(py, &i.steps))?;
+        Ok(d)
+    }
+
+    /// Benchmark helper: `steps` control steps under the fixed `actions` entirely in Rust,
+    /// resetting finished robots (each continuing its stream) after every step; returns the
+    /// wall time in seconds. The raw-batch reference of `benchmarks/env_speed.py`.
+    fn bench(&mut self, py: Python<'_>, actions: PyReadonlyArray2<'_, f32>, steps: usize) -> PyResult<f64> {
+        let n = self.n();
+        check_shape("actions", actions.shape(), &[n, ACTION_DIM])?;
+        let actions = contiguous("actions", actions.as_slice())?;
+        let batch = &mut self.batch;
+        run(py, self.pool.as_deref(), move || {
+            let mut obs = vec![0.0f32; n * OBS_DIM];
+            let (mut reward, mut term, mut trunc) = (vec![0.0f32; n], vec![false; n], vec![false; n]);
+            let mut done = vec![false; n];
+            let start = Instant::now();
+            for _ in 0..steps {
+                batch.step(actions, &mut obs, &mut reward, &mut term, &mut trunc)?;
+                for i in 0..n {
+                    done[i] = term[i] || trunc[i];
+                }
+                if done.iter().any(|&d| d) {
+                    batch.reset_mask(&done, &mut obs)?;
+                }
+            }
+            Ok(start.elapsed().as_secs_f64())
+        })
+    }
+
+    /// A copy with the same state (robots, random streams, pool).
+    fn __copy__(&self) -> Self {
+        Self { batch: self.batch.clone(), pool: self.pool.clone(), info: self.info.clone() }
+    }
+
+    /// Same as `__copy__`: the batch holds no Python objects.
+    fn __deepcopy__(&self, memo: &Bound<'_, PyAny>) -> Self {
+        let _ = memo;
+        self.__copy__()
+    }
+
+    fn __repr__(&self) -> String {
+        let threads = self.num_threads().map_or("global".to_string(), |k| k.to_string());
+        format!("Batch(num_envs={}, num_threads={threads})", self.n())
+    }
+}

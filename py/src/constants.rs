@@ -1,0 +1,44 @@
+//! The environment's constants, exported once from env-core so that Python re-types none of
+//! them: dimensions, names, the action map's frequency range and the observation's index table.
+
+use env_core::env::{obs_idx, ACTION_DIM, ACTION_NAMES, FREQ_MAX_HZ, FREQ_MIN_HZ, LOOKAHEAD_CLIP_M};
+use env_core::env::{Randomization, OBS_DIM, OBS_NAMES};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+
+/// Add the constants to the module.
+pub fn add(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("OBS_DIM", OBS_DIM)?;
+    m.add("ACTION_DIM", ACTION_DIM)?;
+    let py = m.py();
+    m.add("OBS_NAMES", PyTuple::new(py, OBS_NAMES)?)?;
+    m.add("ACTION_NAMES", PyTuple::new(py, ACTION_NAMES)?)?;
+    m.add("FREQ_MIN_HZ", FREQ_MIN_HZ)?;
+    m.add("FREQ_MAX_HZ", FREQ_MAX_HZ)?;
+    m.add("LOOKAHEAD_CLIP_M", LOOKAHEAD_CLIP_M)?;
+    m.add("RANDOMIZATION_FIELDS", PyTuple::new(py, Randomization::FIELDS)?)?;
+    use obs_idx::*;
+    let groups = [
+        ("height", HEIGHT, 1),
+        ("gravity", GRAVITY, 3),
+        ("lin_vel", LIN_VEL, 3),
+        ("ang_vel", ANG_VEL, 3),
+        ("crank_phase", CRANK_PHASE, 8),
+        ("crank_speed", CRANK_SPEED, 4),
+        ("pad_theta", PAD_THETA, 4),
+        ("pad_dtheta", PAD_DTHETA, 4),
+        ("contact", CONTACT, 4),
+        ("foot_surface", FOOT_SURFACE, 4),
+        ("command", COMMAND, 4),
+        ("body_surface", BODY_SURFACE, 1),
+        ("next_transition", NEXT_TRANSITION, 1),
+        ("next_surface", NEXT_SURFACE, 1),
+    ];
+    debug_assert_eq!(groups.iter().map(|g| g.2).sum::<usize>(), OBS_DIM);
+    let index = PyDict::new(py);
+    for (name, start, len) in groups {
+        index.set_item(name, (start, start + len))?;
+    }
+    m.add("OBS_INDEX", index)?;
+    Ok(())
+}

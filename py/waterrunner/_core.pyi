@@ -1,0 +1,128 @@
+"""Type stubs of the native module ``waterrunner._core`` (checked by ``mypy.stubtest``)."""
+
+from typing import Any, final
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = [
+    "ACTION_DIM",
+    "ACTION_NAMES",
+    "Batch",
+    "FREQ_MAX_HZ",
+    "FREQ_MIN_HZ",
+    "LOOKAHEAD_CLIP_M",
+    "OBS_DIM",
+    "OBS_INDEX",
+    "OBS_NAMES",
+    "PLANAR_DEFAULT_DT",
+    "RANDOMIZATION_FIELDS",
+    "__version__",
+    "default_env_config",
+    "default_params",
+    "distance_per_step_grid",
+    "footpad_cost",
+    "leg_kinematics",
+    "lift_reduction_percent",
+    "min_running_frequency",
+    "peak_pressures",
+    "planar_simulate",
+    "projected_length_ratio",
+]
+
+__version__: str
+PLANAR_DEFAULT_DT: float
+OBS_DIM: int
+ACTION_DIM: int
+OBS_NAMES: tuple[str, ...]
+ACTION_NAMES: tuple[str, ...]
+FREQ_MIN_HZ: float
+FREQ_MAX_HZ: float
+LOOKAHEAD_CLIP_M: float
+RANDOMIZATION_FIELDS: tuple[str, ...]
+OBS_INDEX: dict[str, tuple[int, int]]
+
+def default_params() -> dict[str, float]: ...
+def default_env_config() -> dict[str, Any]: ...
+def leg_kinematics(
+    crank_angle: npt.NDArray[np.float64], params: dict[str, float] | None = None
+) -> dict[str, npt.NDArray[np.float64]]: ...
+def planar_simulate(
+    params: dict[str, float],
+    friction: str,
+    running_freq_hz: float,
+    duration_s: float,
+    dt_s: float,
+    crank_phase0: float,
+    initial_clearance_m: float,
+    record_every: int,
+    terrain: list[tuple[str, float]] | None = None,
+) -> dict[str, Any]: ...
+def projected_length_ratio(
+    ei: float, pressure_pa: float, length: float, width: float, load: str
+) -> float: ...
+def lift_reduction_percent(
+    ei: float, pressure_pa: float, length: float, width: float, load: str
+) -> float: ...
+def distance_per_step_grid(
+    params: dict[str, float],
+    friction: str,
+    ei_values: list[float],
+    freqs_hz: list[float],
+    duration_s: float,
+) -> list[list[float]]: ...
+def peak_pressures(
+    params: dict[str, float], freqs_hz: list[float], duration_s: float, pressure_ei: float
+) -> list[float]: ...
+def footpad_cost(
+    params: dict[str, float],
+    ei_values: list[float],
+    ground_freqs_hz: list[float],
+    water_freqs_hz: list[float],
+    ground_duration_s: float,
+    water_duration_s: float,
+    pressure_ei: float,
+    friction: str,
+) -> dict[str, list[float]]: ...
+def min_running_frequency(
+    params: dict[str, float], lo_hz: float, hi_hz: float, tol_hz: float, duration_s: float
+) -> float | None: ...
+
+@final
+class Batch:
+    """N robots of one configuration (env-core's ``Batch``)."""
+
+    def __new__(
+        cls,
+        num_envs: int,
+        config: dict[str, Any] | None = None,
+        num_threads: int | None = None,
+    ) -> Batch: ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def num_threads(self) -> int | None: ...
+    @property
+    def substeps(self) -> int: ...
+    @property
+    def state_bytes_per_robot(self) -> int: ...
+    def config(self) -> dict[str, Any]: ...
+    def reset(
+        self,
+        obs_out: npt.NDArray[np.float32],
+        mask: npt.NDArray[np.bool_] | None = None,
+        seeds: list[int | None] | None = None,
+    ) -> None: ...
+    def observe(self, obs_out: npt.NDArray[np.float32]) -> None: ...
+    def step(
+        self,
+        actions: npt.NDArray[np.float32],
+        obs_out: npt.NDArray[np.float32],
+        reward_out: npt.NDArray[np.float32],
+        terminated_out: npt.NDArray[np.bool_],
+        truncated_out: npt.NDArray[np.bool_],
+    ) -> None: ...
+    def info(self) -> dict[str, npt.NDArray[Any]]: ...
+    def bench(self, actions: npt.NDArray[np.float32], steps: int) -> float: ...
+    def __copy__(self) -> Batch: ...
+    def __deepcopy__(self, memo: Any) -> Batch: ...
