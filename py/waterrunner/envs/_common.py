@@ -1,0 +1,160 @@
+"""What the single and the vector env share: the config kwargs, the spaces, action and seed
+checks, and the info dict. Every number comes from the native core (``waterrunner._core``)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from numbers import Integral
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+from waterrunner import _core
+from waterrunner.errors import InvalidParameterError
+
+#: The env's configuration kwargs, in signature order (the keys of ``default_env_config()``).
+CONFIG_KWARGS = (
+    "terrain",
+    "mixed_track",
+    "control_dt",
+    "dt",
+    "reward",
+    "termination",
+    "randomization",
+    "reset_noise",
+    "initial_freq_hz",
+    "reset_clearance",
+    "params",
+    "options",
+)
+
+#: Keys of ``info`` (single env: Python scalars; vector env: arrays with ``_key`` masks), in
+#: the order of the docstring's table.
+INFO_KEYS = (
+    "reward_forward",
+    "reward_energy",
+    "reward_attitude",
+    "reward_alive",
+    "forward_speed",
+    "power",
+    "distance",
+    "body_surface",
+    "is_success",
+    "flipped",
+    "sank",
+    "diverged",
+)
+
+#: Seeds are unsigned 64-bit integers.
+SEED_LIMIT = 2**64
+
+
+def config_dict(kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """The config dict of the native batch: the kwargs that are not None (None keeps the core's
+    default; the core checks every key, type and range and names the bad one)."""
+    return {k: v for k, v in kwargs.items() if v is not None}
+
+
+#: The bound of the observation entries that have no narrower one: every observation is a
+#: finite float32 (the core writes a non-finite entry as 0 and ends the episode).
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+
+
+def observation_bounds(config: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds of the observation: exact where the core guarantees them, else the largest
+    finite float32."""
+    low = np.full(_core.OBS_DIM, -FLOAT32_MAX, dtype=np.float32)
+    high = np.full(_core.OBS_DIM, FLOAT32_MAX, dtype=np.float32)
+    idx = _core.OBS_INDEX
+
+    def put(group: str, lo: float, hi: float, part: slice = slice(None)) -> None:
+        start, stop = idx[group]
+        low[start:stop][part] = lo
+        high[start:stop][part] = hi
+
+    for group in ("gravity", "crank_phase"):
+        put(group, -1.0, 1.0)
+    for group in ("contact", "foot_surface", "body_surface", "next_surface"):
+        put(group, 0.0, 1.0)
+    put("next_transition", 0.0, _core.LOOKAHEAD_CLIP_M)
+    f0 = float(config["initial_freq_hz"])  # the command at reset, before the first action
+    put("command", min(_core.FREQ_MIN_HZ, f0), max(_core.FREQ_MAX_HZ, f0), slice(0, 1))
+    put("command", -math.pi, math.pi, slice(1, None))
+    return low, high
+
+
+def spaces_of(config: Mapping[str, Any]) -> tuple[spaces.Box, spaces.Box]:
+    """The single env's observation and action spaces."""
+    low, high = observation_bounds(config)
+    observation = spaces.Box(low, high, dtype=np.float32)
+    action = spaces.Box(-1.0, 1.0, (_core.ACTION_DIM,), dtype=np.float32)
+    return observation, action
+
+
+def as_actions(actions: object, shape: tuple[int, ...]) -> np.ndarray:
+    """``actions`` as a C-contiguous float32 array of ``shape``, refusing what is not real,
+    finite numbers of that shape (the message names ``actions``). Finite values outside
+    [-1, 1] are clipped (here for other dtypes, by the core for float32)."""
+    try:
+        a = np.asarray(actions)
+    except (TypeError, ValueError) as err:
+        raise InvalidParameterError(f"actions must be an array of shape {shape}: {err}") from None
+    if a.dtype.kind not in "fiu":
+        raise InvalidParameterError(f"actions must be real numbers, got dtype {a.dtype}")
+    if a.shape != shape:
+        raise InvalidParameterError(f"actions must have shape {shape}, got {a.shape}")
+    finite = np.isfinite(a)
+    if not finite.all():
+        where = tuple(int(i) for i in np.argwhere(~finite)[0])
+        raise InvalidParameterError(f"actions{list(where)} = {a[where]} is not finite")
+    if a.dtype != np.float32:
+        a = np.clip(a, -1.0, 1.0).astype(np.float32)
+    return np.ascontiguousarray(a)
+
+
+def check_seed(seed: object, name: str = "seed") -> int | None:
+    """A seed: None or an int in [0, 2**64)."""
+    if seed is None:
+        return None
+    if isinstance(seed, bool) or not isinstance(seed, Integral):
+        raise InvalidParameterError(f"{name} must be an int in [0, 2**64) or None, got {seed!r}")
+    s = int(seed)
+    if not 0 <= s < SEED_LIMIT:
+        raise InvalidParameterError(f"{name} must be in [0, 2**64), got {s}")
+    return s
+
+
+def seeds_for(seed: object, num_envs: int) -> list[int | None]:
+    """Per-env seeds like Gymnasium's ``SyncVectorEnv``: None → all None, an int s → s + i, a
+    list → itself (length ``num_envs``)."""
+    if seed is None:
+        return [None] * num_envs
+    if isinstance(seed, Sequence) and not isinstance(seed, str | bytes):
+        if len(seed) != num_envs:
+            raise InvalidParameterError(
+                f"seed: a list of seeds needs num_envs = {num_envs} entries, got {len(seed)}"
+            )
+        return [check_seed(s, f"seed[{i}]") for i, s in enumerate(seed)]
+    first = check_seed(seed)
+    assert first is not None
+    if first + num_envs > SEED_LIMIT:
+        raise InvalidParameterError(f"seed + num_envs must be <= 2**64, got {first} + {num_envs}")
+    return [first + i for i in range(num_envs)]
+
+
+def draw_seed(rng: np.random.Generator) -> int:
+    """A core seed drawn from a Gymnasium ``np_random`` (first reset without a seed)."""
+    return int(rng.integers(0, 2**63, dtype=np.int64))
+
+
+def single_info(info: Mapping[str, np.ndarray]) -> dict[str, Any]:
+    """Entry 0 of the batch's info arrays as Python scalars."""
+    return {k: info[k][0].item() for k in INFO_KEYS}
+
+
+def check_render_mode(render_mode: object) -> None:
+    """No rendering (yet): only ``None`` is accepted."""
+    if render_mode is not None:
+        raise InvalidParameterError(f"render_mode: no render modes yet, got {render_mode!r}")

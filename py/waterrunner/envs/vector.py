@@ -1,0 +1,299 @@
+"""The native vector env of ``WaterRunner-v0``: N robots in one Rust batch, stepped in
+parallel with the GIL released (``gymnasium.make_vec("WaterRunner-v0", num_envs=N)``).
+
+>>> import gymnasium as gym, numpy as np
+>>> import waterrunner
+>>> envs = gym.make_vec("WaterRunner-v0", num_envs=3, terrain="water", control_dt=0.01)
+>>> obs, info = envs.reset(seed=7)
+>>> obs.shape, obs.dtype
+((3, 45), dtype('float32'))
+>>> trot = np.tile(np.array([0.8, 1.0, 1.0, 0.0], dtype=np.float32), (3, 1))
+>>> obs, reward, terminated, truncated, info = envs.step(trot)
+>>> reward.dtype, sorted(info)[:4]
+(dtype('float32'), ['_body_surface', '_distance', '_diverged', '_flipped'])
+>>> envs.close()
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import gymnasium
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from waterrunner import _core
+from waterrunner.envs import _common
+from waterrunner.errors import InvalidParameterError
+
+__all__ = ["WaterRunnerVectorEnv"]
+
+
+def _autoreset_mode(value: object) -> AutoresetMode:
+    if isinstance(value, AutoresetMode):
+        return value
+    if isinstance(value, str):
+        for mode in AutoresetMode:
+            if value in (mode.value, mode.name, mode.name.lower()):
+                return mode
+    choices = ", ".join(f"AutoresetMode.{m.name}" for m in AutoresetMode)
+    raise InvalidParameterError(f"autoreset_mode must be one of {choices}, got {value!r}")
+
+
+def _check_max_steps(value: object) -> int | None:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
+        raise InvalidParameterError(f"max_episode_steps must be an int >= 1 or None, got {value!r}")
+    return int(value)
+
+
+def _check_count(name: str, value: object, allow_none: bool = False) -> int | None:
+    if value is None and allow_none:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
+        extra = " or None" if allow_none else ""
+        raise InvalidParameterError(f"{name} must be an int >= 1{extra}, got {value!r}")
+    return int(value)
+
+
+class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
+    """``num_envs`` water-runner robots in one native batch (a ``gymnasium.vector.VectorEnv``).
+
+    Env i behaves exactly, bit for bit, like a single ``WaterRunner-v0`` env (see
+    :class:`~waterrunner.envs.water_runner_v0.WaterRunnerEnv` for the action, observation,
+    reward and episode definitions): ``reset(seed=s)`` seeds env i with ``s + i`` like
+    ``SyncVectorEnv``, and the results do not depend on ``num_threads``.
+
+    Every step returns fresh arrays: observations ``(N, 45)`` float32, rewards ``(N,)``
+    float32, terminations and truncations ``(N,)`` bool, and ``infos`` as a dict of ``(N,)``
+    arrays, each key with its ``_key`` mask (Gymnasium's vector convention; the keys of the
+    single env's ``info``).
+
+    Args:
+        num_envs: Number of robots N.
+        max_episode_steps: Truncate an episode after this many steps (``make_vec`` passes the
+            registered 400); None: never.
+        autoreset_mode: ``AutoresetMode.NEXT_STEP`` (default: the step after an episode ends
+            resets that env, ignores its action, and returns reward 0, not terminated, not
+            truncated and the reset ``info``), ``SAME_STEP`` (the ending step resets at once,
+            the last observation and info go to ``infos["final_obs"]`` — an object array,
+            None where not done — and ``infos["final_info"]``, with masks ``_final_obs`` and
+            ``_final_info``) or ``DISABLED`` (reset with
+            ``reset(options={"reset_mask": mask})``).
+        num_threads: Run the batch on a dedicated pool of this many threads; None: rayon's
+            global pool (one thread per core).
+        render_mode: No rendering yet: only None.
+        terrain, mixed_track, control_dt, dt, reward, termination, randomization, reset_noise,
+        initial_freq_hz, reset_clearance, params, options: The single env's arguments.
+
+    Raises:
+        InvalidParameterError: (a ``ValueError``) naming the bad argument.
+    """
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        *,
+        max_episode_steps: int | None = None,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        num_threads: int | None = None,
+        render_mode: str | None = None,
+        terrain: str | Sequence[tuple[str, float]] | None = None,
+        mixed_track: Mapping[str, tuple[float, float]] | None = None,
+        control_dt: float | None = None,
+        dt: float | None = None,
+        reward: Mapping[str, float] | None = None,
+        termination: Mapping[str, float] | None = None,
+        randomization: Mapping[str, tuple[float, float] | None] | None = None,
+        reset_noise: Mapping[str, float] | None = None,
+        initial_freq_hz: float | None = None,
+        reset_clearance: float | None = None,
+        params: Mapping[str, float] | None = None,
+        options: Mapping[str, bool] | None = None,
+    ) -> None:
+        n = _check_count("num_envs", num_envs)
+        assert n is not None
+        threads = _check_count("num_threads", num_threads, allow_none=True)
+        self._max_episode_steps = _check_max_steps(max_episode_steps)
+        self._mode = _autoreset_mode(autoreset_mode)
+        _common.check_render_mode(render_mode)
+        kwargs = {
+            "terrain": terrain,
+            "mixed_track": mixed_track,
+            "control_dt": control_dt,
+            "dt": dt,
+            "reward": reward,
+            "termination": termination,
+            "randomization": randomization,
+            "reset_noise": reset_noise,
+            "initial_freq_hz": initial_freq_hz,
+            "reset_clearance": reset_clearance,
+            "params": params,
+            "options": options,
+        }
+        self._batch: _core.Batch | None = _core.Batch(n, _common.config_dict(kwargs), threads)
+        self.config: dict[str, Any] = self._batch.config()
+        """The full configuration in use (every default filled in)."""
+        self.num_envs = n
+        self.render_mode = render_mode
+        self.single_observation_space, self.single_action_space = _common.spaces_of(self.config)
+        self.observation_space = batch_space(self.single_observation_space, n)
+        self.action_space = batch_space(self.single_action_space, n)
+        self.metadata = {
+            "autoreset_mode": self._mode,
+            "render_modes": [],
+            "render_fps": round(1.0 / self.config["control_dt"]),
+        }
+        self.observation_structure: dict[str, tuple[int, int]] = dict(_core.OBS_INDEX)
+        self._elapsed = np.zeros(n, dtype=np.int64)
+        self._autoreset = np.zeros(n, dtype=np.bool_)
+        self._seeded = np.zeros(n, dtype=np.bool_)
+        self._needs_reset = True
+
+    @property
+    def dt(self) -> float:
+        """Simulated time of one step (s): ``control_dt``."""
+        return float(self.config["control_dt"])
+
+    @property
+    def num_threads(self) -> int | None:
+        """Threads of the dedicated pool, or None for rayon's global pool."""
+        return self._live().num_threads
+
+    @property
+    def max_episode_steps(self) -> int | None:
+        """Steps after which an episode is truncated (None: never)."""
+        return self._max_episode_steps
+
+    @property
+    def autoreset_mode(self) -> AutoresetMode:
+        """How finished envs are reset (also ``metadata["autoreset_mode"]``)."""
+        return self._mode
+
+    def set_autoreset_mode(self, mode: AutoresetMode | str) -> None:
+        """Change the autoreset mode; the next call must be :meth:`reset` (the SB3 adapter uses
+        this to run a ``make_vec`` env in ``SAME_STEP``)."""
+        self._mode = _autoreset_mode(mode)
+        self.metadata = {**self.metadata, "autoreset_mode": self._mode}
+        self._needs_reset = True
+
+    def _live(self) -> _core.Batch:
+        if self._batch is None:
+            raise gymnasium.error.ClosedEnvironmentError("WaterRunnerVectorEnv is closed")
+        return self._batch
+
+    def _infos(self, info: Mapping[str, np.ndarray], where: np.ndarray | None = None) -> dict:
+        """Gymnasium's vector info dict: each key's array (zero outside ``where``) and mask."""
+        out: dict[str, Any] = {}
+        for key in _common.INFO_KEYS:
+            value = info[key]
+            if where is None:
+                out[key], out[f"_{key}"] = value, np.ones(self.num_envs, dtype=np.bool_)
+            else:
+                out[key] = np.where(where, value, np.zeros((), dtype=value.dtype))
+                out[f"_{key}"] = where.copy()
+        return out
+
+    def reset(
+        self,
+        *,
+        seed: int | Sequence[int | None] | None = None,
+        options: dict[str, Any] | None = None,
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Reset every env, or those of ``options["reset_mask"]`` (a bool array of shape
+        ``(N,)``); ``seed`` is None (continue each env's stream), an int s (env i gets s + i)
+        or a list of N seeds (None entries continue)."""
+        batch = self._live()
+        seeds = _common.seeds_for(seed, self.num_envs)
+        mask = self._reset_mask(options)
+        super().reset(seed=seed if isinstance(seed, int) else None)
+        todo = np.ones(self.num_envs, dtype=np.bool_) if mask is None else mask
+        for i in np.flatnonzero(todo & ~self._seeded):
+            if seeds[i] is None:
+                seeds[i] = _common.draw_seed(self.np_random)
+        self._seeded |= todo
+        obs = np.empty((self.num_envs, _core.OBS_DIM), dtype=np.float32)
+        if mask is not None:
+            batch.observe(obs)
+        batch.reset(obs, mask=todo, seeds=seeds)
+        self._elapsed[todo] = 0
+        self._autoreset[todo] = False
+        self._needs_reset = False
+        return obs, self._infos(batch.info(), where=mask)
+
+    def _reset_mask(self, options: dict[str, Any] | None) -> np.ndarray | None:
+        if not options:
+            return None
+        unknown = sorted(set(options) - {"reset_mask"})
+        if unknown:
+            raise InvalidParameterError(f"options: unknown keys {unknown}; only 'reset_mask'")
+        mask = options["reset_mask"]
+        if not isinstance(mask, np.ndarray) or mask.dtype != np.bool_:
+            raise InvalidParameterError("options['reset_mask'] must be a numpy bool array")
+        if mask.shape != (self.num_envs,):
+            raise InvalidParameterError(
+                f"options['reset_mask'] must have shape ({self.num_envs},), got {mask.shape}"
+            )
+        if not mask.any():
+            raise InvalidParameterError("options['reset_mask'] must have at least one True entry")
+        return mask.copy()
+
+    def step(
+        self, actions: object
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """One control step of every env (see the class docs for what autoreset does)."""
+        batch = self._live()
+        if self._needs_reset:
+            raise gymnasium.error.ResetNeeded("call reset() before step()")
+        n = self.num_envs
+        a = _common.as_actions(actions, (n, _core.ACTION_DIM))
+        obs = np.empty((n, _core.OBS_DIM), dtype=np.float32)
+        rewards = np.empty(n, dtype=np.float32)
+        terminated = np.empty(n, dtype=np.bool_)
+        truncated = np.empty(n, dtype=np.bool_)
+        batch.step(a, obs, rewards, terminated, truncated)
+        self._elapsed += 1
+        if self._max_episode_steps is not None:
+            truncated |= self._elapsed >= self._max_episode_steps
+        if self._mode is AutoresetMode.NEXT_STEP:
+            pending = self._autoreset
+            if pending.any():
+                batch.reset(obs, mask=pending)
+                rewards[pending] = 0.0
+                terminated[pending] = False
+                truncated[pending] = False
+                self._elapsed[pending] = 0
+            infos = self._infos(batch.info())
+            self._autoreset = terminated | truncated
+        elif self._mode is AutoresetMode.SAME_STEP:
+            done = terminated | truncated
+            if done.any():
+                final_obs = np.full(n, None, dtype=object)
+                for i in np.flatnonzero(done):
+                    final_obs[i] = obs[i].copy()
+                final_info = self._infos(batch.info(), where=done)
+                batch.reset(obs, mask=done)
+                self._elapsed[done] = 0
+                infos = self._infos(batch.info())
+                infos["final_obs"], infos["_final_obs"] = final_obs, done
+                infos["final_info"], infos["_final_info"] = final_info, done.copy()
+            else:
+                infos = self._infos(batch.info())
+        else:
+            infos = self._infos(batch.info())
+        return obs, rewards, terminated, truncated, infos
+
+    def close_extras(self, **kwargs: Any) -> None:
+        """Release the native batch."""
+        self._batch = None
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> WaterRunnerVectorEnv:
+        new = type(self).__new__(type(self))
+        memo[id(self)] = new
+        for key, value in self.__dict__.items():
+            setattr(new, key, copy.deepcopy(value, memo))
+        return new

@@ -1,0 +1,280 @@
+"""``WaterRunner-v0``: one spatial water-runner robot as a Gymnasium env (the native core's
+batch of one; :class:`~waterrunner.envs.vector.WaterRunnerVectorEnv` is the batched one)."""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Mapping, Sequence
+from typing import Any, SupportsFloat
+
+import gymnasium
+import numpy as np
+from gymnasium.utils import EzPickle
+
+from waterrunner import _core
+from waterrunner.envs import _common
+from waterrunner.errors import InvalidParameterError
+
+__all__ = ["WaterRunnerEnv"]
+
+
+class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
+    r"""
+    ## Description
+    The basilisk-lizard-inspired *water runner* (Park & Sitti, "Compliant footpad design
+    analysis for a bio-inspired quadruped amphibious robot") in 3D: a 100 g body carried by
+    four four-bar legs (FL, FR, HL, HR), each ending in a compliant pseudo-rigid-body footpad,
+    with a passive tail. Each crank is driven by a phase controller; the policy chooses the
+    gait — the running frequency and the phase of three legs relative to the front left one —
+    and the robot runs forward (+x) over a track of ground and water: on ground the pads meet
+    visco-elastic contact with stick/slip friction, on water they slap and stroke the surface
+    (Eq. 14) and the air cavity behind each pad seals after about 0.1 s. The task is to cross
+    the track without tipping over or sinking, at a low energy cost.
+
+    The physics is the Rust core (`env-core`, fixed-step RK4 at `dt`, `control_dt / dt`
+    physics steps per action); this class converts arrays and errors only.
+
+    Known behaviour: with the default contact damping a fast trot (≥ 2–4 Hz) on ground throws
+    the body up and usually rolls it over within a second, so episodes on `"ground"` and
+    `"mixed"` are often short; on water a trot at 7–13 Hz runs well.
+
+    ## Action Space
+    The action space is a `Box(-1, 1, (4,), float32)`: the gait command held for one control
+    step. Finite values outside [-1, 1] are clipped to it; NaN or ±inf, a wrong shape or a
+    non-numeric dtype raise `waterrunner.InvalidParameterError` and nothing is stepped.
+
+    | Num | Action                                  | Control Min | Control Max | Maps to                           | Name        | Unit |
+    |-----|-----------------------------------------|-------------|-------------|-----------------------------------|-------------|------|
+    | 0   | running (crank) frequency               | -1          | 1           | f = 1 + 11 (a₀ + 1) / 2: 1…12     | `freq`      | Hz   |
+    | 1   | phase offset of FR relative to FL       | -1          | 1           | π a₁: −π…π                        | `offset_fr` | rad  |
+    | 2   | phase offset of HL relative to FL       | -1          | 1           | π a₂: −π…π                        | `offset_hl` | rad  |
+    | 3   | phase offset of HR relative to FL       | -1          | 1           | π a₃: −π…π                        | `offset_hr` | rad  |
+
+    The trot at f Hz is `[2 (f − 1) / 11 − 1, 1, 1, 0]` (offsets π, π, 0).
+
+    ## Observation Space
+    The observation space is a `Box(low, high, (45,), float32)`, always finite (a non-finite
+    entry, which only a diverging state could produce, is written as 0 and ends the episode).
+    Legs are ordered FL, FR, HL, HR. "Body frame" is x forward, y left, z up, attached to the
+    body; the surface is at z = 0 on ground and water. `env.observation_structure` maps each
+    group to its `(start, stop)` indices and `waterrunner.OBS_NAMES` names every entry.
+
+    | Num   | Observation                                                          | Min  | Max  | Name                         | Unit  |
+    |-------|----------------------------------------------------------------------|------|------|------------------------------|-------|
+    | 0     | COM height above the surface level                                   | -Inf | Inf  | `height`                     | m     |
+    | 1–3   | unit vector of gravity in the body frame ((0, 0, −1) upright)        | -1   | 1    | `gravity_{x,y,z}`            | –     |
+    | 4–6   | COM linear velocity in the body frame                                | -Inf | Inf  | `vel_{x,y,z}`                | m/s   |
+    | 7–9   | angular velocity in the body frame                                   | -Inf | Inf  | `omega_{x,y,z}`              | rad/s |
+    | 10–17 | sin ψ, cos ψ of each crank's progress angle ψ (FL sin, FL cos, …)    | -1   | 1    | `crank_{sin,cos}_{leg}`      | –     |
+    | 18–21 | crank speed ψ̇ / 2π                                                  | -Inf | Inf  | `crank_speed_{leg}`          | Hz    |
+    | 22–25 | PRBM pad deflection θ_t (> 0 bends the tip up)                       | -Inf | Inf  | `pad_theta_{leg}`            | rad   |
+    | 26–29 | pad deflection rate θ̇_t                                             | -Inf | Inf  | `pad_dtheta_{leg}`           | rad/s |
+    | 30–33 | 1 if the leg touches ground or is wet at the last physics step       | 0    | 1    | `contact_{leg}`              | –     |
+    | 34–37 | surface under the foot joint: 0 ground, 1 water                      | 0    | 1    | `surface_{leg}`              | –     |
+    | 38    | commanded running frequency                                          | 1 ¹  | 12 ¹ | `cmd_freq`                   | Hz    |
+    | 39–41 | commanded phase offsets of FR, HL, HR relative to FL                 | -π   | π    | `cmd_offset_{fr,hl,hr}`      | rad   |
+    | 42    | surface under the COM: 0 ground, 1 water                             | 0    | 1    | `surface_body`               | –     |
+    | 43    | distance ahead to the next change of surface, clipped (5 when none)  | 0    | 5    | `next_transition`            | m     |
+    | 44    | surface after that change (the current one when none is ahead)       | 0    | 1    | `next_surface`               | –     |
+
+    ¹ Widened to include `initial_freq_hz`, the command before the first action.
+
+    ## Rewards
+    The reward of a control step is the sum of four terms, each returned in `info`:
+
+    *reward* = *forward* + *energy* + *attitude* + *alive*, with
+
+    - *forward* = $w_v \bar v_x$, `info["reward_forward"]`: $\bar v_x = \Delta x / \Delta t$
+      is the mean forward (+x, world) COM speed over the control step (m/s) and $w_v$ is
+      `reward["forward_speed"]` (default 1).
+    - *energy* = $-w_e \bar P$, `info["reward_energy"]`: $\bar P$ is the mean absolute
+      mechanical crank power $\sum_i |P_i|$ over the control step (W) and $w_e$ is
+      `reward["energy"]` (default 0.05; a trot on water draws ≈ 1.2 W at 6.5 Hz, ≈ 2.1 W at
+      11 Hz).
+    - *attitude* = $-w_a (\phi^2 + \theta^2)$, `info["reward_attitude"]`: roll and pitch (rad)
+      at the end of the step, $w_a$ is `reward["attitude"]` (default 0.5).
+    - *alive* = $w_{alive}$, `info["reward_alive"]`, paid unless the step ends the episode by a
+      failure (flip, sinking, divergence); a success or a truncation still earns it
+      (`reward["alive"]`, default 0.1).
+
+    Both rates divide by the nominal `control_dt`, also when the episode ends part-way through
+    the step. Rewards are float32 values computed in float64.
+
+    ## Starting State
+    The robot starts upright and at rest at x = 0 (the start of the track; for `"mixed"`, on
+    the first ground segment), its lowest point `reset_clearance` above the surface, pads
+    undeflected, cranks at the phases of a trot at `initial_freq_hz` and already turning at
+    that frequency. Each reset then draws from the env's own random stream, in this order: the
+    track (`"mixed"` only: three segment lengths from `mixed_track`), the randomised
+    parameters (`randomization`, a uniform draw per enabled field) and the reset
+    perturbations (`reset_noise`: reference crank phase uniform in ±`crank_phase`, yaw in
+    ±`yaw`, v_x and v_y each in ±`velocity`, an extra drop height in [0, `height`]). All are
+    off by default except the mixed track.
+
+    `reset(seed=s)` restarts that stream from `s`; `reset()` continues it (the first reset
+    without a seed draws one from `self.np_random`). Robot i of the vector env reset with
+    `seed=s` is bit for bit this env reset with `seed=s + i`.
+
+    ## Episode End
+    ### Termination
+    The episode terminates at the first physics step (the control step stops there) where:
+
+    1. the body tips over: |roll| > `termination["max_roll"]` or |pitch| >
+       `termination["max_pitch"]` (default 60° each; `info["flipped"]`);
+    2. the body box goes into the water (`info["sank"]`);
+    3. the state goes non-finite (`info["diverged"]`);
+    4. the COM reaches the end of the track, x ≥ its length — a success (`info["is_success"]`;
+       only `"mixed"` and explicit segment tracks end; `"ground"` and `"water"` never do).
+
+    ### Truncation
+    After `max_episode_steps` control steps (registered: 400, i.e. 20 s at the default
+    `control_dt`), by Gymnasium's `TimeLimit` (the vector env counts them itself).
+
+    ## Info
+    `reset` and `step` return the same keys (after `reset`: zeros and False, the surface at the
+    start):
+
+    | Key               | Meaning                                            | Unit |
+    |-------------------|----------------------------------------------------|------|
+    | `reward_forward`  | the *forward* term                                 | –    |
+    | `reward_energy`   | the *energy* term (≤ 0)                            | –    |
+    | `reward_attitude` | the *attitude* term (≤ 0)                          | –    |
+    | `reward_alive`    | the *alive* term                                   | –    |
+    | `forward_speed`   | mean forward COM speed over the step               | m/s  |
+    | `power`           | mean absolute crank power Σ\|P_i\| over the step   | W    |
+    | `distance`        | COM x travelled since the reset                    | m    |
+    | `body_surface`    | surface under the COM: 0 ground, 1 water           | –    |
+    | `is_success`      | reached the end of the track                       | –    |
+    | `flipped`         | tipped over                                        | –    |
+    | `sank`            | the body went into the water                       | –    |
+    | `diverged`        | the state went non-finite                          | –    |
+
+    ## Arguments
+    Every argument defaults to `None`, which keeps the core's default shown here
+    (`waterrunner.default_env_config()` returns them all); dict arguments may give only some
+    keys. A bad value raises `waterrunner.InvalidParameterError` (a `ValueError`) naming the
+    argument (and key); an unknown keyword raises `TypeError`.
+
+    ```python
+    import gymnasium as gym
+    import waterrunner  # registers WaterRunner-v0
+    env = gym.make("WaterRunner-v0", terrain="water", reward={"energy": 0.1})
+    ```
+
+    | Parameter         | Type                          | Default                                                                   | Description |
+    |-------------------|-------------------------------|---------------------------------------------------------------------------|-------------|
+    | `terrain`         | **str \| list**               | `"mixed"`                                                                 | `"ground"`, `"water"`, `"mixed"` (ground, water, ground with lengths drawn per episode) or a fixed list of `(kind, length_m)` segments from x = 0 |
+    | `mixed_track`     | **dict**                      | `{"first_ground": (0.5, 1.5), "water": (1.0, 3.0), "last_ground": (0.5, 1.5)}` | segment length ranges (m) of `"mixed"` |
+    | `control_dt`      | **float**                     | `0.05`                                                                    | control step (s): one action is held this long; a whole multiple of `dt` |
+    | `dt`              | **float**                     | `0.0002`                                                                  | physics step (s) |
+    | `reward`          | **dict**                      | `{"forward_speed": 1.0, "energy": 0.05, "attitude": 0.5, "alive": 0.1}`   | reward weights (see Rewards), each ≥ 0 |
+    | `termination`     | **dict**                      | `{"max_roll": 1.0472, "max_pitch": 1.0472}`                               | tip-over thresholds (rad, 60°), in (0, π] and (0, π/2] |
+    | `randomization`   | **dict**                      | `{"ei": None, "k_d": None, "mu_k": None, "robot_mass": None, "c_d_star": None}` | per-episode uniform `(low, high)` draws of these parameters (absolute SI values); None: not randomised |
+    | `reset_noise`     | **dict**                      | `{"crank_phase": 0.0, "yaw": 0.0, "velocity": 0.0, "height": 0.0}`         | reset perturbation amplitudes (rad, rad, m/s, m; see Starting State) |
+    | `initial_freq_hz` | **float**                     | `6.5`                                                                     | frequency of the trot the cranks turn at reset (Hz) |
+    | `reset_clearance` | **float**                     | `0.0`                                                                     | height of the lowest point above the surface at reset (m) |
+    | `params`          | **dict**                      | `{}`                                                                      | overrides of any robot parameter by name (Table I and MODEL.md values; `waterrunner.default_params()` lists them) |
+    | `options`         | **dict**                      | `{"locked": False, "tail": True, "body_contact": True}`                   | model switches: planar degrees of freedom only, passive tail, body-box contact |
+    | `render_mode`     | **None**                      | `None`                                                                    | no rendering yet |
+
+    Pickling re-creates the env from these arguments (`EzPickle`: a fresh env, to be reset);
+    `copy.deepcopy` copies its live state.
+
+    ## Version History
+    * v0: Initial version: spatial robot on ground, water or a mixed track; gait-command
+      actions; 45-entry observation; four-term reward.
+    """
+
+    metadata = {"render_modes": [], "render_fps": 20}
+
+    def __init__(
+        self,
+        terrain: str | Sequence[tuple[str, float]] | None = None,
+        mixed_track: Mapping[str, tuple[float, float]] | None = None,
+        control_dt: float | None = None,
+        dt: float | None = None,
+        reward: Mapping[str, float] | None = None,
+        termination: Mapping[str, float] | None = None,
+        randomization: Mapping[str, tuple[float, float] | None] | None = None,
+        reset_noise: Mapping[str, float] | None = None,
+        initial_freq_hz: float | None = None,
+        reset_clearance: float | None = None,
+        params: Mapping[str, float] | None = None,
+        options: Mapping[str, bool] | None = None,
+        render_mode: str | None = None,
+    ) -> None:
+        kwargs = {
+            "terrain": terrain,
+            "mixed_track": mixed_track,
+            "control_dt": control_dt,
+            "dt": dt,
+            "reward": reward,
+            "termination": termination,
+            "randomization": randomization,
+            "reset_noise": reset_noise,
+            "initial_freq_hz": initial_freq_hz,
+            "reset_clearance": reset_clearance,
+            "params": params,
+            "options": options,
+        }
+        EzPickle.__init__(self, **kwargs, render_mode=render_mode)
+        _common.check_render_mode(render_mode)
+        self.render_mode = render_mode
+        self._batch: _core.Batch | None = _core.Batch(1, _common.config_dict(kwargs))
+        self.config: dict[str, Any] = self._batch.config()
+        """The full configuration in use (every default filled in)."""
+        self.observation_space, self.action_space = _common.spaces_of(self.config)
+        self.observation_structure: dict[str, tuple[int, int]] = dict(_core.OBS_INDEX)
+        """Each observation group's ``(start, stop)`` indices."""
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.config["control_dt"])}
+        self._seeded = False
+
+    @property
+    def dt(self) -> float:
+        """Simulated time of one step (s): ``control_dt``."""
+        return float(self.config["control_dt"])
+
+    def _live(self) -> _core.Batch:
+        if self._batch is None:
+            raise gymnasium.error.ClosedEnvironmentError("WaterRunnerEnv is closed")
+        return self._batch
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Start an episode: from ``seed`` when given, else continuing the env's stream.
+        ``options`` takes no keys."""
+        batch = self._live()
+        core_seed = _common.check_seed(seed)
+        if options:
+            raise InvalidParameterError(f"options: no reset options, got {sorted(options)}")
+        super().reset(seed=core_seed)
+        if core_seed is None and not self._seeded:
+            core_seed = _common.draw_seed(self.np_random)
+        self._seeded = True
+        obs = np.empty((1, _core.OBS_DIM), dtype=np.float32)
+        batch.reset(obs, seeds=[core_seed])
+        return obs[0], _common.single_info(batch.info())
+
+    def step(self, action: object) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
+        """One control step under ``action`` (see Action Space); never truncates itself."""
+        batch = self._live()
+        a = _common.as_actions(action, (_core.ACTION_DIM,)).reshape(1, _core.ACTION_DIM)
+        obs = np.empty((1, _core.OBS_DIM), dtype=np.float32)
+        reward = np.empty(1, dtype=np.float32)
+        terminated = np.empty(1, dtype=np.bool_)
+        truncated = np.empty(1, dtype=np.bool_)
+        batch.step(a, obs, reward, terminated, truncated)
+        info = _common.single_info(batch.info())
+        return obs[0], float(reward[0]), bool(terminated[0]), False, info
+
+    def close(self) -> None:
+        """Release the native robot (idempotent)."""
+        self._batch = None
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> WaterRunnerEnv:
+        new = type(self).__new__(type(self))
+        memo[id(self)] = new
+        for key, value in self.__dict__.items():
+            setattr(new, key, copy.deepcopy(value, memo))
+        return new
