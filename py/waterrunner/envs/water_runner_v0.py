@@ -53,31 +53,33 @@ class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
     The trot at f Hz is `[2 (f − 1) / 11 − 1, 1, 1, 0]` (offsets π, π, 0).
 
     ## Observation Space
-    The observation space is a `Box(low, high, (45,), float32)`, always finite (a non-finite
+    The observation space is a `Box(low, high, (45,), float32)` with these bounds; every
+    observation is finite (a non-finite
     entry, which only a diverging state could produce, is written as 0 and ends the episode).
     Legs are ordered FL, FR, HL, HR. "Body frame" is x forward, y left, z up, attached to the
     body; the surface is at z = 0 on ground and water. `env.observation_structure` maps each
     group to its `(start, stop)` indices and `waterrunner.OBS_NAMES` names every entry.
 
-    | Num   | Observation                                                          | Min  | Max  | Name                         | Unit  |
-    |-------|----------------------------------------------------------------------|------|------|------------------------------|-------|
-    | 0     | COM height above the surface level                                   | -Inf | Inf  | `height`                     | m     |
-    | 1–3   | unit vector of gravity in the body frame ((0, 0, −1) upright)        | -1   | 1    | `gravity_{x,y,z}`            | –     |
-    | 4–6   | COM linear velocity in the body frame                                | -Inf | Inf  | `vel_{x,y,z}`                | m/s   |
-    | 7–9   | angular velocity in the body frame                                   | -Inf | Inf  | `omega_{x,y,z}`              | rad/s |
-    | 10–17 | sin ψ, cos ψ of each crank's progress angle ψ (FL sin, FL cos, …)    | -1   | 1    | `crank_{sin,cos}_{leg}`      | –     |
-    | 18–21 | crank speed ψ̇ / 2π                                                  | -Inf | Inf  | `crank_speed_{leg}`          | Hz    |
-    | 22–25 | PRBM pad deflection θ_t (> 0 bends the tip up)                       | -Inf | Inf  | `pad_theta_{leg}`            | rad   |
-    | 26–29 | pad deflection rate θ̇_t                                             | -Inf | Inf  | `pad_dtheta_{leg}`           | rad/s |
-    | 30–33 | 1 if the leg touches ground or is wet at the last physics step       | 0    | 1    | `contact_{leg}`              | –     |
-    | 34–37 | surface under the foot joint: 0 ground, 1 water                      | 0    | 1    | `surface_{leg}`              | –     |
-    | 38    | commanded running frequency                                          | 1 ¹  | 12 ¹ | `cmd_freq`                   | Hz    |
-    | 39–41 | commanded phase offsets of FR, HL, HR relative to FL                 | -π   | π    | `cmd_offset_{fr,hl,hr}`      | rad   |
-    | 42    | surface under the COM: 0 ground, 1 water                             | 0    | 1    | `surface_body`               | –     |
-    | 43    | distance ahead to the next change of surface, clipped (5 when none)  | 0    | 5    | `next_transition`            | m     |
-    | 44    | surface after that change (the current one when none is ahead)       | 0    | 1    | `next_surface`               | –     |
+    | Num   | Observation                                                          | Min       | Max      | Name                         | Unit  |
+    |-------|----------------------------------------------------------------------|-----------|----------|------------------------------|-------|
+    | 0     | COM height above the surface level                                   | -3.4e38 ² | 3.4e38 ² | `height`                     | m     |
+    | 1–3   | unit vector of gravity in the body frame ((0, 0, −1) upright)        | -1        | 1        | `gravity_{x,y,z}`            | –     |
+    | 4–6   | COM linear velocity in the body frame                                | -3.4e38 ² | 3.4e38 ² | `vel_{x,y,z}`                | m/s   |
+    | 7–9   | angular velocity in the body frame                                   | -3.4e38 ² | 3.4e38 ² | `omega_{x,y,z}`              | rad/s |
+    | 10–17 | sin ψ, cos ψ of each crank's progress angle ψ (FL sin, FL cos, …)    | -1        | 1        | `crank_{sin,cos}_{leg}`      | –     |
+    | 18–21 | crank speed ψ̇ / 2π                                                  | -3.4e38 ² | 3.4e38 ² | `crank_speed_{leg}`          | Hz    |
+    | 22–25 | PRBM pad deflection θ_t (> 0 bends the tip up)                       | -3.4e38 ² | 3.4e38 ² | `pad_theta_{leg}`            | rad   |
+    | 26–29 | pad deflection rate θ̇_t                                             | -3.4e38 ² | 3.4e38 ² | `pad_dtheta_{leg}`           | rad/s |
+    | 30–33 | 1 if the leg touches ground or is wet at the last physics step       | 0         | 1        | `contact_{leg}`              | –     |
+    | 34–37 | surface under the foot joint: 0 ground, 1 water                      | 0         | 1        | `surface_{leg}`              | –     |
+    | 38    | commanded running frequency                                          | 1 ¹       | 12 ¹     | `cmd_freq`                   | Hz    |
+    | 39–41 | commanded phase offsets of FR, HL, HR relative to FL                 | -π        | π        | `cmd_offset_{fr,hl,hr}`      | rad   |
+    | 42    | surface under the COM: 0 ground, 1 water                             | 0         | 1        | `surface_body`               | –     |
+    | 43    | distance ahead to the next change of surface, clipped (5 when none)  | 0         | 5        | `next_transition`            | m     |
+    | 44    | surface after that change (the current one when none is ahead)       | 0         | 1        | `next_surface`               | –     |
 
     ¹ Widened to include `initial_freq_hz`, the command before the first action.
+    ² Unbounded; the space uses ±3.4e38, the largest finite float32 (every entry is finite).
 
     ## Rewards
     The reward of a control step is the sum of four terms, each returned in `info`:
