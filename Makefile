@@ -32,6 +32,7 @@ lint: $(VENV)/.installed
 	cargo clippy --workspace --all-targets -- -D warnings
 	$(BIN)/ruff check py tests training benchmarks
 	$(BIN)/ruff format --check py tests training benchmarks
+	$(PY) -m mypy.stubtest waterrunner._core
 
 test-rust:
 	cargo test -p env-core
