@@ -1,0 +1,176 @@
+"""Environment speed: ``gymnasium.make_vec("WaterRunner-v0")`` against the raw native batch
+(the binding's overhead), stable-baselines3 PPO end to end, and — when ``mujoco`` is
+installed (the ``mujoco`` extra) — Gymnasium's Ant-v5 and raw MuJoCo Ant in the same run.
+
+    .venv/bin/python benchmarks/env_speed.py [--quick] [--json]
+
+Every robot runs on water with a steady 11 Hz trot (the gait that runs there, so every step
+does its full physics). The raw batch steps entirely in Rust (``_core.Batch.bench``: step,
+then reset finished robots); ``make_vec`` goes through the Python vector env (fresh arrays,
+infos, autoreset, its own 400-step time limit). Each pair is measured interleaved, ``--repeat``
+times, and the best time of each is kept. Simulated seconds per wall second per core compare
+the simulators: ours is run on one thread for that; Ant-v5 and ``mujoco.mj_step`` are
+single-threaded.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+import waterrunner  # noqa: F401  (registers WaterRunner-v0)
+from waterrunner import _core
+
+TROT = np.array([2 * (11 - 1) / 11 - 1, 1, 1, 0], dtype=np.float32)
+CONFIG = {"terrain": "water"}
+
+
+def raw_batch(n: int, steps: int, threads: int | None) -> float:
+    """Seconds for ``steps`` control steps of a raw batch of ``n`` robots."""
+    batch = _core.Batch(n, CONFIG, threads)
+    batch.reset(np.empty((n, _core.OBS_DIM), np.float32), seeds=list(range(n)))
+    return batch.bench(np.tile(TROT, (n, 1)), steps)
+
+
+def vector_env(n: int, steps: int, threads: int | None) -> float:
+    """Seconds for ``steps`` steps of ``make_vec`` with ``n`` envs."""
+    envs = gym.make_vec("WaterRunner-v0", num_envs=n, num_threads=threads, **CONFIG)
+    envs.reset(seed=0)
+    actions = np.tile(TROT, (n, 1))
+    start = time.perf_counter()
+    for _ in range(steps):
+        envs.step(actions)
+    elapsed = time.perf_counter() - start
+    envs.close()
+    return elapsed
+
+
+def binding_overhead(sizes: list[int], budget: float, repeat: int) -> list[dict[str, Any]]:
+    rows = []
+    for n in sizes:
+        probe = raw_batch(n, 3, None) / 3
+        steps = int(min(400, max(5, budget / probe)))
+        raw, vec = [], []
+        for _ in range(repeat):
+            raw.append(raw_batch(n, steps, None))
+            vec.append(vector_env(n, steps, None))
+        best_raw, best_vec = min(raw), min(vec)
+        rows.append(
+            {
+                "num_envs": n,
+                "steps": steps,
+                "raw_env_steps_per_s": n * steps / best_raw,
+                "make_vec_env_steps_per_s": n * steps / best_vec,
+                "overhead_percent": 100.0 * (best_vec / best_raw - 1.0),
+                "overhead_us_per_step": 1e6 * (best_vec - best_raw) / steps,
+            }
+        )
+        r = rows[-1]
+        print(
+            f"  N = {n:3d}: raw {r['raw_env_steps_per_s']:8.0f} env steps/s, make_vec "
+            f"{r['make_vec_env_steps_per_s']:8.0f} ({r['overhead_percent']:+.1f} %, "
+            f"{r['overhead_us_per_step']:+.0f} µs per step; {steps} steps, best of {repeat})",
+            flush=True,
+        )
+    return rows
+
+
+def ppo_fps(num_envs: int, timesteps: int) -> dict[str, Any] | None:
+    try:
+        from stable_baselines3 import PPO
+    except ImportError:
+        print("  (stable-baselines3 not installed: skipped)")
+        return None
+    from waterrunner.sb3 import make_vec_env
+
+    venv = make_vec_env(num_envs, seed=0, terrain="mixed")
+    n_steps = max(8, timesteps // num_envs // 2)
+    batch_size = min(64, n_steps * num_envs)
+    model = PPO(
+        "MlpPolicy", venv, n_steps=n_steps, batch_size=batch_size, n_epochs=4, device="cpu", seed=0
+    )
+    start = time.perf_counter()
+    model.learn(timesteps)
+    elapsed = time.perf_counter() - start
+    venv.close()
+    done = model.num_timesteps
+    out = {"num_envs": num_envs, "timesteps": done, "fps": done / elapsed}
+    print(f"  PPO, {num_envs} envs, {model.num_timesteps} timesteps: {out['fps']:.0f} fps")
+    return out
+
+
+def sim_rate_ours(n: int, steps: int) -> float:
+    """Simulated s per wall s per core of our batch on one thread."""
+    seconds = raw_batch(n, steps, 1)
+    return n * steps * float(_core.default_env_config()["control_dt"]) / seconds
+
+
+def mujoco_rates(steps: int) -> dict[str, float] | None:
+    try:
+        import mujoco
+    except ImportError:
+        print("  (mujoco not installed: `pip install -e '.[mujoco]'` to compare with Ant)")
+        return None
+    env = gym.make("Ant-v5")
+    env.reset(seed=0)
+    env.action_space.seed(0)
+    start = time.perf_counter()
+    for _ in range(steps):
+        _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+        if terminated or truncated:
+            env.reset()
+    ant_v5 = steps * env.unwrapped.dt / (time.perf_counter() - start)
+    model = mujoco.MjModel.from_xml_path(env.unwrapped.fullpath)
+    data = mujoco.MjData(model)
+    rng = np.random.default_rng(0)
+    physics_steps = steps * env.unwrapped.frame_skip
+    data.ctrl[:] = rng.uniform(-1, 1, model.nu)
+    start = time.perf_counter()
+    for i in range(physics_steps):
+        if i % env.unwrapped.frame_skip == 0:
+            data.ctrl[:] = rng.uniform(-1, 1, model.nu)
+        mujoco.mj_step(model, data)
+    raw = physics_steps * model.opt.timestep / (time.perf_counter() - start)
+    env.close()
+    return {"ant_v5": ant_v5, "raw_mujoco_ant": raw, "mujoco_version": mujoco.__version__}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="tiny sizes (a smoke run)")
+    parser.add_argument("--json", action="store_true", help="print the results as JSON too")
+    parser.add_argument("--repeat", type=int, default=5, help="interleaved repeats (best kept)")
+    args = parser.parse_args()
+    sizes = [1, 4] if args.quick else [1, 16, 64, 256]
+    budget = 0.05 if args.quick else 1.0
+    repeat = 1 if args.quick else args.repeat
+    results: dict[str, Any] = {"cores": os.cpu_count()}
+    print(f"Binding overhead (water, 11 Hz trot, rayon's global pool, {os.cpu_count()} cores):")
+    results["overhead"] = binding_overhead(sizes, budget, repeat)
+    print("stable-baselines3 PPO end to end (mixed track):")
+    results["ppo"] = ppo_fps(4 if args.quick else 16, 64 if args.quick else 4096)
+    print("Simulated seconds per wall second per core:")
+    ours = sim_rate_ours(4 if args.quick else 64, 3 if args.quick else 40)
+    results["sim_rate"] = {"waterrunner": ours}
+    print(f"  waterrunner (dt 2e-4 s, RK4, 1 thread): {ours:8.1f}")
+    ant = mujoco_rates(20 if args.quick else 4000)
+    if ant is not None:
+        results["sim_rate"].update(ant)
+        print(f"  Gymnasium Ant-v5 (MuJoCo {ant['mujoco_version']}): {ant['ant_v5']:8.1f}")
+        print(f"  raw MuJoCo Ant (mj_step, dt 0.01 s):     {ant['raw_mujoco_ant']:8.1f}")
+        print(
+            f"  ratios: waterrunner / Ant-v5 = {ours / ant['ant_v5']:.3g}, "
+            f"waterrunner / raw MuJoCo Ant = {ours / ant['raw_mujoco_ant']:.3g}"
+        )
+    if args.json:
+        print(json.dumps(results, indent=2))
+
+
+if __name__ == "__main__":
+    main()
