@@ -31,6 +31,9 @@ pub enum ModelError {
     /// The linkage cannot be assembled (the loop does not close at some crank angle).
     #[error("four-bar linkage does not close: {0}")]
     Linkage(String),
+    /// An analysis the system cannot support (e.g. Newton shooting on a map that is not smooth).
+    #[error("unsupported: {0}")]
+    Unsupported(String),
     /// The state became non-finite: the simulation blew up (step too large, or bad parameters).
     #[error("simulation diverged at t = {t:.6} s (non-finite {what})")]
     Diverged {

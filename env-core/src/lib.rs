@@ -3,7 +3,8 @@
 //! The physics of the basilisk-lizard-inspired *water runner* (Park & Sitti, "Compliant footpad
 //! design analysis for a bio-inspired quadruped amphibious robot"): four-bar legs driven at a
 //! crank speed, pseudo-rigid-body (PRBM) compliant footpads, visco-elastic ground contact with
-//! stick/slip friction.
+//! stick/slip friction; and the Floquet analysis of its gaits (Poincaré sections, Floquet
+//! multipliers) on any system with a periodic reference phase.
 //!
 //! Equation numbers in doc comments, written "Eq. N", refer to that paper; section numbers
 //! written "MODEL §N" refer to the project's model decisions (`shared/MODEL.md`), which fix what
@@ -24,12 +25,15 @@
 
 pub mod contact;
 pub mod error;
+pub mod floquet;
 pub mod integrator;
 pub mod linkage;
 pub mod math;
+pub mod oscillator;
 pub mod pad;
 pub mod params;
 pub mod planar;
+pub mod poincare;
 
 pub use error::ModelError;
 
@@ -37,7 +41,10 @@ pub use error::ModelError;
 pub mod prelude {
     pub use crate::contact::FrictionMode;
     pub use crate::error::ModelError;
+    pub use crate::floquet::{lstsq, map_jacobian, shooting, LstsqFit, ShootingFit, ShootingOptions};
     pub use crate::linkage::{LegKinematics, Linkage};
+    pub use crate::oscillator::ForcedOscillator;
     pub use crate::params::Params;
     pub use crate::planar::{PlanarConfig, PlanarModel, PlanarRun, PlanarSummary};
+    pub use crate::poincare::{PeriodicSystem, PlanarPoincare, SectionState};
 }

@@ -23,3 +23,6 @@ pub fn dir_perp(a: Real) -> Vec2 {
 pub fn cross(a: Vec2, b: Vec2) -> Real {
     a.x * b.y - a.y * b.x
 }
+
+/// A complex number (Floquet multipliers).
+pub type Complex = nalgebra::Complex<Real>;

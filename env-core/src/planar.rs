@@ -442,6 +442,11 @@ impl PlanarModel {
         &self.params
     }
 
+    /// The ground's friction law.
+    pub fn friction(&self) -> FrictionMode {
+        self.friction
+    }
+
     /// The leg linkage.
     pub fn linkage(&self) -> &Linkage {
         &self.linkage

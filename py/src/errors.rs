@@ -17,6 +17,7 @@ pub fn to_py(err: ModelError) -> PyErr {
             ModelError::InvalidParam { .. } | ModelError::UnknownParam(_) => "InvalidParameterError",
             ModelError::InvalidOption { .. } => "InvalidParameterError",
             ModelError::Linkage(_) => "InvalidParameterError",
+            ModelError::Unsupported(_) => "InvalidParameterError",
             ModelError::Diverged { .. } => "SimulationDivergedError",
         };
         match class(py, name) {
