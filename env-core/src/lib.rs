@@ -3,8 +3,8 @@
 //! The physics of the basilisk-lizard-inspired *water runner* (Park & Sitti, "Compliant footpad
 //! design analysis for a bio-inspired quadruped amphibious robot"): four-bar legs driven at a
 //! crank speed, pseudo-rigid-body (PRBM) compliant footpads, visco-elastic ground contact with
-//! stick/slip friction; and the Floquet analysis of its gaits (Poincaré sections, Floquet
-//! multipliers) on any system with a periodic reference phase.
+//! stick/slip friction; and the stability analysis of its gaits (Poincaré sections, Floquet
+//! multipliers, the stability map of Fig. 13) on any system with a periodic reference phase.
 //!
 //! Equation numbers in doc comments, written "Eq. N", refer to that paper; section numbers
 //! written "MODEL §N" refer to the project's model decisions (`shared/MODEL.md`), which fix what
@@ -34,6 +34,8 @@ pub mod pad;
 pub mod params;
 pub mod planar;
 pub mod poincare;
+pub mod stability;
+pub mod stability_map;
 
 pub use error::ModelError;
 
@@ -47,4 +49,6 @@ pub mod prelude {
     pub use crate::params::Params;
     pub use crate::planar::{PlanarConfig, PlanarModel, PlanarRun, PlanarSummary};
     pub use crate::poincare::{PeriodicSystem, PlanarPoincare, SectionState};
+    pub use crate::stability::{analyse, Classification, FloquetAnalysis, FloquetOptions, Method, Samples};
+    pub use crate::stability_map::{stability_map, MapCell, MapSpec, StabilityMap};
 }

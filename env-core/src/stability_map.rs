@@ -1,0 +1,172 @@
+//! The stability map of the planar robot (paper Fig. 13): every cell of a sweep over footpad
+//! stiffness EI × joint damping K_d × running frequency is analysed by [`analyse`] and keeps
+//! its multipliers and class. Cells run in parallel on rayon (the `parallel` feature) and are
+//! independent, each seeded with `options.seed` + its index, so the map is bit-identical
+//! whatever the thread count, and identical without the feature.
+
+use crate::contact::FrictionMode;
+use crate::error::ModelError;
+use crate::math::Real;
+use crate::params::Params;
+use crate::planar::{PlanarConfig, PlanarModel};
+use crate::poincare::PlanarPoincare;
+use crate::stability::{analyse, Classification, FloquetOptions, FLOQUET_DT_S};
+use nalgebra::Complex;
+#[cfg(feature = "parallel")]
+use rayon::prelude::*;
+
+/// What to sweep.
+///
+/// ```
+/// use env_core::prelude::*;
+///
+/// let spec = MapSpec {
+///     base: Params { joint_contact: 0.0, ..Params::default() },
+///     ei: vec![1.22e-3],
+///     k_d: vec![0.003],
+///     freq_hz: vec![5.0],
+///     options: FloquetOptions { transient_periods: 10, ..FloquetOptions::default() },
+///     ..MapSpec::default()
+/// };
+/// let map = stability_map(&spec)?;
+/// assert!(map.stable_at_every_frequency(0, 0));
+/// # Ok::<(), env_core::ModelError>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapSpec {
+    /// Every other parameter (default [`Params::default`]; the paper's model has
+    /// `joint_contact = 0`).
+    pub base: Params,
+    /// Friction law (default regularized, a smooth map).
+    pub friction: FrictionMode,
+    /// Footpad stiffnesses EI (N m²).
+    pub ei: Vec<Real>,
+    /// Joint dampings K_d (N m s/rad).
+    pub k_d: Vec<Real>,
+    /// Running frequencies (Hz).
+    pub freq_hz: Vec<Real>,
+    /// Largest integration step (s) (default [`FLOQUET_DT_S`], finer than the planar default).
+    pub dt_s: Real,
+    /// Analysis of each cell.
+    pub options: FloquetOptions,
+}
+
+impl Default for MapSpec {
+    /// The paper's Fig. 13 axes: EI over the optimised range 7.65e-4…1.81e-3, K_d around the
+    /// paper's 0.003, and every frequency 1…7 Hz.
+    fn default() -> Self {
+        Self {
+            base: Params::default(),
+            friction: FrictionMode::Regularized,
+            ei: vec![7.65e-4, 1.0e-3, 1.22e-3, 1.5e-3, 1.81e-3],
+            k_d: vec![0.001, 0.002, 0.003, 0.004, 0.005],
+            freq_hz: (1..=7).map(Real::from).collect(),
+            dt_s: FLOQUET_DT_S,
+            options: FloquetOptions::default(),
+        }
+    }
+}
+
+/// One analysed cell.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapCell {
+    /// Footpad stiffness EI (N m²).
+    pub ei: Real,
+    /// Joint damping K_d (N m s/rad).
+    pub k_d: Real,
+    /// Running frequency (Hz).
+    pub freq_hz: Real,
+    /// The verdict.
+    pub classification: Classification,
+    /// max|λ| (NaN without multipliers).
+    pub max_abs: Real,
+    /// Floquet multipliers, by decreasing modulus.
+    pub multipliers: Vec<Complex<Real>>,
+    /// Settling time from max|λ| (s).
+    pub settling_time_s: Option<Real>,
+    /// Settling time measured on the transient from rest (s).
+    pub measured_settling_s: Option<Real>,
+    /// Settling time measured from a small perturbation of the fixed point (s).
+    pub perturbed_settling_s: Option<Real>,
+    /// Period of the transient's tail in map iterations, if it repeats.
+    pub tail_period: Option<usize>,
+}
+
+/// The analysed sweep; cells in the order EI (outer), K_d, frequency (inner).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StabilityMap {
+    /// EI axis (N m²).
+    pub ei: Vec<Real>,
+    /// K_d axis (N m s/rad).
+    pub k_d: Vec<Real>,
+    /// Frequency axis (Hz).
+    pub freq_hz: Vec<Real>,
+    /// `ei.len() × k_d.len() × freq_hz.len()` cells.
+    pub cells: Vec<MapCell>,
+}
+
+impl StabilityMap {
+    /// The cell of EI index `i`, K_d index `j`, frequency index `k`.
+    pub fn cell(&self, i: usize, j: usize, k: usize) -> &MapCell {
+        &self.cells[(i * self.k_d.len() + j) * self.freq_hz.len() + k]
+    }
+
+    /// Fig. 13's criterion: a stable limit cycle at every frequency of the sweep.
+    pub fn stable_at_every_frequency(&self, i: usize, j: usize) -> bool {
+        (0..self.freq_hz.len()).all(|k| self.cell(i, j, k).classification.is_stable())
+    }
+}
+
+/// Analyse one cell: the planar robot with `spec.base`, EI `ei`, K_d `k_d` at `freq_hz`.
+pub fn analyse_cell(
+    spec: &MapSpec,
+    ei: Real,
+    k_d: Real,
+    freq_hz: Real,
+    seed: u64,
+) -> Result<MapCell, ModelError> {
+    let params = Params { ei, k_d, ..spec.base.clone() };
+    let model = PlanarModel::new(params, spec.friction)?;
+    let config = PlanarConfig { running_freq_hz: freq_hz, dt_s: spec.dt_s, ..PlanarConfig::default() };
+    let system = PlanarPoincare::new(model, config)?;
+    let a = analyse(&system, &FloquetOptions { seed, ..spec.options })?;
+    Ok(MapCell {
+        ei,
+        k_d,
+        freq_hz,
+        classification: a.classification,
+        max_abs: a.max_abs,
+        multipliers: a.multipliers,
+        settling_time_s: a.settling_time_s,
+        measured_settling_s: a.measured_settling_s,
+        perturbed_settling_s: a.perturbed_settling_s,
+        tail_period: a.tail_period,
+    })
+}
+
+/// Analyse every cell of `spec` (in parallel with the `parallel` feature).
+pub fn stability_map(spec: &MapSpec) -> Result<StabilityMap, ModelError> {
+    for (name, axis) in [("ei", &spec.ei), ("k_d", &spec.k_d), ("freq_hz", &spec.freq_hz)] {
+        if axis.is_empty() {
+            return Err(ModelError::option(name, 0.0, "the sweep needs at least one value"));
+        }
+    }
+    let jobs: Vec<(Real, Real, Real)> = spec
+        .ei
+        .iter()
+        .flat_map(|&ei| spec.k_d.iter().flat_map(move |&kd| spec.freq_hz.iter().map(move |&f| (ei, kd, f))))
+        .collect();
+    let seeds: Vec<u64> = (0..jobs.len() as u64).map(|i| spec.options.seed.wrapping_add(i)).collect();
+    let work: Vec<((Real, Real, Real), u64)> = jobs.into_iter().zip(seeds).collect();
+    let run = |&((ei, kd, f), seed): &((Real, Real, Real), u64)| analyse_cell(spec, ei, kd, f, seed);
+    #[cfg(feature = "parallel")]
+    let cells: Result<Vec<MapCell>, ModelError> = work.par_iter().map(run).collect();
+    #[cfg(not(feature = "parallel"))]
+    let cells: Result<Vec<MapCell>, ModelError> = work.iter().map(run).collect();
+    Ok(StabilityMap {
+        ei: spec.ei.clone(),
+        k_d: spec.k_d.clone(),
+        freq_hz: spec.freq_hz.clone(),
+        cells: cells?,
+    })
+}
