@@ -6,7 +6,7 @@ errors and adds analysis, figures and the ``waterrunner`` command line.
 
 from __future__ import annotations
 
-from waterrunner import planar
+from waterrunner import planar, stability
 from waterrunner._core import __version__, default_params
 from waterrunner.errors import InvalidParameterError, SimulationDivergedError, WaterrunnerError
 
@@ -17,4 +17,5 @@ __all__ = [
     "__version__",
     "default_params",
     "planar",
+    "stability",
 ]

@@ -1,0 +1,265 @@
+//! Bindings of the stability analysis: Floquet multipliers of the planar robot and of the
+//! reference oscillator, the stability map, and the paper's state X along a trajectory. Each
+//! returns a dict of NumPy arrays and numbers; options arrive as a dict and are checked by name.
+
+use crate::errors::{to_py, IntoPyResult};
+use env_core::floquet::ShootingOptions;
+use env_core::prelude::*;
+use numpy::{Complex64, IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::collections::HashMap;
+
+fn params_from(overrides: HashMap<String, f64>) -> PyResult<Params> {
+    let mut p = Params::default();
+    for (name, value) in overrides {
+        p.set(&name, value).py_err()?;
+    }
+    p.validate().py_err()?;
+    Ok(p)
+}
+
+fn bad(name: &str, value: f64, reason: &str) -> PyErr {
+    to_py(ModelError::InvalidOption { name: name.to_owned(), value, reason: reason.to_owned() })
+}
+
+fn parse<T: std::str::FromStr<Err = String>>(text: &str) -> PyResult<T> {
+    text.parse().map_err(|e: String| to_py(ModelError::Unsupported(e)))
+}
+
+fn count(name: &str, v: f64) -> PyResult<usize> {
+    if v.is_finite() && v >= 0.0 && v.fract() == 0.0 && v < 1e9 {
+        Ok(v as usize)
+    } else {
+        Err(bad(name, v, "must be a whole number >= 0"))
+    }
+}
+
+/// [`FloquetOptions`] from `method`, `coords`, `samples` and a dict of numeric options named as
+/// the struct fields (`fd_step`, `tol`, `max_iter`, `max_step`, `check_factor` (0 = no check)
+/// for the shooting).
+fn options_from(
+    method: &str,
+    coords: &str,
+    samples: &str,
+    numbers: HashMap<String, f64>,
+) -> PyResult<FloquetOptions> {
+    let mut o = FloquetOptions {
+        method: parse(method)?,
+        coords: parse(coords)?,
+        samples: parse(samples)?,
+        ..FloquetOptions::default()
+    };
+    let mut s = ShootingOptions::default();
+    for (name, v) in numbers {
+        match name.as_str() {
+            "transient_periods" => o.transient_periods = count(&name, v)?,
+            "skip_periods" => o.skip_periods = count(&name, v)?,
+            "perturbation" => o.perturbation = v,
+            "perturbed_runs" => o.perturbed_runs = count(&name, v)?,
+            "perturbed_periods" => o.perturbed_periods = count(&name, v)?,
+            "seed" => o.seed = count(&name, v)? as u64,
+            "rcond" => o.rcond = v,
+            "fd_step" => s.fd_step = v,
+            "tol" => s.tol = v,
+            "max_iter" => s.max_iter = count(&name, v)?,
+            "max_step" => s.max_step = v,
+            "check_factor" => s.check_factor = if v == 0.0 { None } else { Some(v) },
+            _ => return Err(bad(&name, v, "unknown Floquet option")),
+        }
+    }
+    o.shooting = s;
+    Ok(o)
+}
+
+fn rows<'py>(py: Python<'py>, data: &[Vec<f64>], width: usize) -> Bound<'py, numpy::PyArray2<f64>> {
+    let flat: Vec<f64> = data.iter().flat_map(|r| r.iter().copied()).collect();
+    numpy::ndarray::Array2::from_shape_vec((data.len(), width), flat)
+        .expect("rows of one width")
+        .into_pyarray(py)
+}
+
+fn complex(lambda: &[env_core::math::Complex]) -> Vec<Complex64> {
+    lambda.iter().map(|c| Complex64::new(c.re, c.im)).collect()
+}
+
+fn analysis_dict<'py>(py: Python<'py>, a: &FloquetAnalysis) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let width = a.names.len();
+    d.set_item("classification", a.classification.name())?;
+    d.set_item("names", a.names.clone())?;
+    d.set_item("period", a.period)?;
+    d.set_item("multipliers", PyArray1::from_vec(py, complex(&a.multipliers)))?;
+    d.set_item("max_abs", a.max_abs)?;
+    d.set_item("fixed_point", a.fixed_point.clone().map(|v| v.into_pyarray(py)))?;
+    d.set_item(
+        "jacobian",
+        a.jacobian.as_ref().map(|j| {
+            let r: Vec<Vec<f64>> = j.row_iter().map(|row| row.iter().copied().collect()).collect();
+            rows(py, &r, j.ncols())
+        }),
+    )?;
+    d.set_item("settling_time", a.settling_time_s)?;
+    d.set_item("measured_settling_time", a.measured_settling_s)?;
+    d.set_item("perturbed_settling_time", a.perturbed_settling_s)?;
+    d.set_item("condition", a.condition)?;
+    d.set_item("rank", a.rank)?;
+    d.set_item("relative_residual", a.relative_residual)?;
+    d.set_item("iterations", a.iterations)?;
+    d.set_item("residual", a.residual)?;
+    d.set_item("fd_sensitivity", a.fd_sensitivity)?;
+    d.set_item("fd_max_abs_change", a.fd_max_abs_change)?;
+    d.set_item("tail_period", a.tail_period)?;
+    d.set_item("sections", rows(py, &a.sections, width))?;
+    d.set_item("diverged", a.diverged.clone())?;
+    Ok(d)
+}
+
+/// Floquet analysis of the planar robot (`params` overrides, friction mode, frequency, step).
+#[pyfunction]
+#[pyo3(signature = (params, friction, freq_hz, dt_s, method, coords, samples, options))]
+#[allow(clippy::too_many_arguments)]
+pub fn floquet_planar<'py>(
+    py: Python<'py>,
+    params: HashMap<String, f64>,
+    friction: &str,
+    freq_hz: f64,
+    dt_s: f64,
+    method: &str,
+    coords: &str,
+    samples: &str,
+    options: HashMap<String, f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let p = params_from(params)?;
+    let mode: FrictionMode = friction.parse().map_err(pyo3::exceptions::PyValueError::new_err)?;
+    let o = options_from(method, coords, samples, options)?;
+    let config = PlanarConfig { running_freq_hz: freq_hz, dt_s, ..PlanarConfig::default() };
+    let used = p.clone();
+    let (a, dt, spp) = py
+        .detach(move || {
+            let (dt, spp) = PlanarModel::step_size(&config);
+            let system = PlanarPoincare::new(PlanarModel::new(p, mode)?, config)?;
+            Ok::<_, ModelError>((analyse(&system, &o)?, dt, spp))
+        })
+        .py_err()?;
+    let d = analysis_dict(py, &a)?;
+    d.set_item("dt", dt)?;
+    d.set_item("steps_per_period", spp)?;
+    d.set_item("params", used.to_pairs().into_iter().collect::<HashMap<_, _>>())?;
+    Ok(d)
+}
+
+/// Floquet analysis of the forced Duffing oscillator ẍ + c ẋ + k x + β x³ = F cos(2π f t).
+#[pyfunction]
+#[pyo3(signature = (damping, stiffness, cubic, force, freq_hz, steps_per_period, z0, method, coords, samples, options))]
+#[allow(clippy::too_many_arguments)]
+pub fn floquet_oscillator<'py>(
+    py: Python<'py>,
+    damping: f64,
+    stiffness: f64,
+    cubic: f64,
+    force: f64,
+    freq_hz: f64,
+    steps_per_period: usize,
+    z0: [f64; 2],
+    method: &str,
+    coords: &str,
+    samples: &str,
+    options: HashMap<String, f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let o = options_from(method, coords, samples, options)?;
+    let osc = ForcedOscillator { damping, stiffness, cubic, force, freq_hz, steps_per_period, z0 };
+    let a = py.detach(move || analyse(&osc, &o)).py_err()?;
+    analysis_dict(py, &a)
+}
+
+/// The stability map over `ei` × `k_d` × `freq_hz`; per-cell arrays are flat in the order EI
+/// (outer), K_d, frequency (inner). Missing values are NaN (settling times) or 0 (tail period).
+#[pyfunction]
+#[pyo3(signature = (params, friction, ei, k_d, freq_hz, dt_s, method, coords, samples, options))]
+#[allow(clippy::too_many_arguments)]
+pub fn stability_map<'py>(
+    py: Python<'py>,
+    params: HashMap<String, f64>,
+    friction: &str,
+    ei: Vec<f64>,
+    k_d: Vec<f64>,
+    freq_hz: Vec<f64>,
+    dt_s: f64,
+    method: &str,
+    coords: &str,
+    samples: &str,
+    options: HashMap<String, f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let base = params_from(params)?;
+    let friction: FrictionMode = friction.parse().map_err(pyo3::exceptions::PyValueError::new_err)?;
+    let options = options_from(method, coords, samples, options)?;
+    let spec = MapSpec { base, friction, ei, k_d, freq_hz, dt_s, options };
+    let map = py.detach(move || env_core::stability_map::stability_map(&spec)).py_err()?;
+    let width = map.cells.iter().map(|c| c.multipliers.len()).max().unwrap_or(0);
+    let nan = Complex64::new(f64::NAN, f64::NAN);
+    let mut lambda = Vec::with_capacity(map.cells.len() * width);
+    for c in &map.cells {
+        let mut l = complex(&c.multipliers);
+        l.resize(width, nan);
+        lambda.extend(l);
+    }
+    let opt = |v: Option<f64>| v.unwrap_or(f64::NAN);
+    let d = PyDict::new(py);
+    d.set_item("ei", map.ei.clone())?;
+    d.set_item("k_d", map.k_d.clone())?;
+    d.set_item("freq_hz", map.freq_hz.clone())?;
+    d.set_item("classification", map.cells.iter().map(|c| c.classification.name()).collect::<Vec<_>>())?;
+    d.set_item("max_abs", map.cells.iter().map(|c| c.max_abs).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item(
+        "multipliers",
+        numpy::ndarray::Array2::from_shape_vec((map.cells.len(), width), lambda)
+            .expect("padded rows")
+            .into_pyarray(py),
+    )?;
+    d.set_item(
+        "settling_time",
+        map.cells.iter().map(|c| opt(c.settling_time_s)).collect::<Vec<_>>().into_pyarray(py),
+    )?;
+    d.set_item(
+        "measured_settling_time",
+        map.cells.iter().map(|c| opt(c.measured_settling_s)).collect::<Vec<_>>().into_pyarray(py),
+    )?;
+    d.set_item(
+        "perturbed_settling_time",
+        map.cells.iter().map(|c| opt(c.perturbed_settling_s)).collect::<Vec<_>>().into_pyarray(py),
+    )?;
+    d.set_item(
+        "tail_period",
+        map.cells.iter().map(|c| c.tail_period.unwrap_or(0) as i64).collect::<Vec<_>>().into_pyarray(py),
+    )?;
+    Ok(d)
+}
+
+/// The paper's X = [y, ẏ, y_i, ẏ_i, θ_t, θ̇_t] of full planar states (n×8) with pair 0's crank at
+/// `crank_angle` (n), for a robot running at `freq_hz`.
+#[pyfunction]
+#[pyo3(signature = (params, freq_hz, state, crank_angle))]
+pub fn planar_paper_state<'py>(
+    py: Python<'py>,
+    params: HashMap<String, f64>,
+    freq_hz: f64,
+    state: PyReadonlyArray2<'py, f64>,
+    crank_angle: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+    let p = params_from(params)?;
+    let state = state.as_array();
+    let angle = crank_angle.as_array();
+    if state.ncols() != 8 || state.nrows() != angle.len() {
+        return Err(bad("state", state.ncols() as f64, "must be n×8 with one crank angle per row"));
+    }
+    let config = PlanarConfig { running_freq_hz: freq_hz, ..PlanarConfig::default() };
+    let system =
+        PlanarPoincare::new(PlanarModel::new(p, FrictionMode::Regularized).py_err()?, config).py_err()?;
+    let mut out = Vec::with_capacity(angle.len());
+    for (row, &th) in state.rows().into_iter().zip(angle.iter()) {
+        let full: [f64; 8] = std::array::from_fn(|i| row[i]);
+        out.push(system.paper_state_at(&full, th).py_err()?.to_vec());
+    }
+    Ok(rows(py, &out, 6))
+}
