@@ -23,19 +23,26 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod cantilever;
 pub mod contact;
 pub mod error;
 pub mod floquet;
+pub mod footpad;
 pub mod integrator;
 pub mod linkage;
 pub mod math;
+pub mod motor;
 pub mod oscillator;
 pub mod pad;
+pub mod parallel;
 pub mod params;
 pub mod planar;
 pub mod poincare;
+pub mod spatial;
 pub mod stability;
 pub mod stability_map;
+pub mod terrain;
+pub mod water;
 
 pub use error::ModelError;
 
@@ -51,4 +58,5 @@ pub mod prelude {
     pub use crate::poincare::{PeriodicSystem, PlanarPoincare, SectionState};
     pub use crate::stability::{analyse, Classification, FloquetAnalysis, FloquetOptions, Method, Samples};
     pub use crate::stability_map::{stability_map, MapCell, MapSpec, StabilityMap};
+    pub use crate::terrain::{Surface, Terrain};
 }

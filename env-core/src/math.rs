@@ -24,5 +24,14 @@ pub fn cross(a: Vec2, b: Vec2) -> Real {
     a.x * b.y - a.y * b.x
 }
 
+/// A 3-D vector: x forward, y left, z up (spatial model).
+pub type Vec3 = nalgebra::Vector3<Real>;
+
+/// A 3×3 matrix (rotations, inertia).
+pub type Mat3 = nalgebra::Matrix3<Real>;
+
+/// A quaternion (coordinates [i, j, k, w]).
+pub type Quat = nalgebra::Quaternion<Real>;
+
 /// A complex number (Floquet multipliers).
 pub type Complex = nalgebra::Complex<Real>;

@@ -1,19 +1,19 @@
 //! The stability map of the planar robot (paper Fig. 13): every cell of a sweep over footpad
 //! stiffness EI × joint damping K_d × running frequency is analysed by [`analyse`] and keeps
-//! its multipliers and class. Cells run in parallel on rayon (the `parallel` feature) and are
+//! its multipliers and class. Cells run in parallel on rayon (the `parallel` feature, through
+//! [`crate::parallel`]) and are
 //! independent, each seeded with `options.seed` + its index, so the map is bit-identical
 //! whatever the thread count, and identical without the feature.
 
 use crate::contact::FrictionMode;
 use crate::error::ModelError;
 use crate::math::Real;
+use crate::parallel;
 use crate::params::Params;
 use crate::planar::{PlanarConfig, PlanarModel};
 use crate::poincare::PlanarPoincare;
 use crate::stability::{analyse, Classification, FloquetOptions, FLOQUET_DT_S};
 use nalgebra::Complex;
-#[cfg(feature = "parallel")]
-use rayon::prelude::*;
 
 /// What to sweep.
 ///
@@ -158,15 +158,6 @@ pub fn stability_map(spec: &MapSpec) -> Result<StabilityMap, ModelError> {
         .collect();
     let seeds: Vec<u64> = (0..jobs.len() as u64).map(|i| spec.options.seed.wrapping_add(i)).collect();
     let work: Vec<((Real, Real, Real), u64)> = jobs.into_iter().zip(seeds).collect();
-    let run = |&((ei, kd, f), seed): &((Real, Real, Real), u64)| analyse_cell(spec, ei, kd, f, seed);
-    #[cfg(feature = "parallel")]
-    let cells: Result<Vec<MapCell>, ModelError> = work.par_iter().map(run).collect();
-    #[cfg(not(feature = "parallel"))]
-    let cells: Result<Vec<MapCell>, ModelError> = work.iter().map(run).collect();
-    Ok(StabilityMap {
-        ei: spec.ei.clone(),
-        k_d: spec.k_d.clone(),
-        freq_hz: spec.freq_hz.clone(),
-        cells: cells?,
-    })
+    let cells = parallel::try_map(&work, |&((ei, kd, f), seed)| analyse_cell(spec, ei, kd, f, seed))?;
+    Ok(StabilityMap { ei: spec.ei.clone(), k_d: spec.k_d.clone(), freq_hz: spec.freq_hz.clone(), cells })
 }

@@ -10,6 +10,8 @@ fn spec(method: Method) -> MapSpec {
         ei: vec![7.65e-4, 1.22e-3],
         k_d: vec![0.003],
         freq_hz: vec![6.0, 7.0],
+        // Determinism, not physics: the planar default step is enough and 4× faster.
+        dt_s: PlanarConfig::DEFAULT_DT_S,
         options: FloquetOptions {
             method,
             transient_periods: 8,

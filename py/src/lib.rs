@@ -5,6 +5,7 @@
 mod errors;
 mod planar;
 mod stability;
+mod water;
 
 use pyo3::prelude::*;
 
@@ -17,6 +18,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(stability::floquet_oscillator, m)?)?;
     m.add_function(wrap_pyfunction!(stability::stability_map, m)?)?;
     m.add_function(wrap_pyfunction!(stability::planar_paper_state, m)?)?;
+    m.add_function(wrap_pyfunction!(water::projected_length_ratio, m)?)?;
+    m.add_function(wrap_pyfunction!(water::distance_per_step_grid, m)?)?;
+    m.add_function(wrap_pyfunction!(water::peak_pressures, m)?)?;
+    m.add_function(wrap_pyfunction!(water::footpad_cost, m)?)?;
+    m.add_function(wrap_pyfunction!(water::min_running_frequency, m)?)?;
     m.add("PLANAR_DEFAULT_DT", env_core::planar::PlanarConfig::DEFAULT_DT_S)?;
     m.add("FLOQUET_DEFAULT_DT", env_core::stability::FLOQUET_DT_S)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

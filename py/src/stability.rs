@@ -23,8 +23,10 @@ fn bad(name: &str, value: f64, reason: &str) -> PyErr {
     to_py(ModelError::InvalidOption { name: name.to_owned(), value, reason: reason.to_owned() })
 }
 
-fn parse<T: std::str::FromStr<Err = String>>(text: &str) -> PyResult<T> {
-    text.parse().map_err(|e: String| to_py(ModelError::Unsupported(e)))
+fn parse<T: std::str::FromStr<Err = String>>(name: &str, text: &str) -> PyResult<T> {
+    text.parse().map_err(|e: String| {
+        to_py(ModelError::InvalidChoice { name: name.to_owned(), value: text.to_owned(), reason: e })
+    })
 }
 
 fn count(name: &str, v: f64) -> PyResult<usize> {
@@ -45,9 +47,9 @@ fn options_from(
     numbers: HashMap<String, f64>,
 ) -> PyResult<FloquetOptions> {
     let mut o = FloquetOptions {
-        method: parse(method)?,
-        coords: parse(coords)?,
-        samples: parse(samples)?,
+        method: parse("method", method)?,
+        coords: parse("coords", coords)?,
+        samples: parse("samples", samples)?,
         ..FloquetOptions::default()
     };
     let mut s = ShootingOptions::default();
