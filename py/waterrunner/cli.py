@@ -7,6 +7,8 @@ Subcommands::
                          [--dt DT] [--param NAME=VALUE ...] [--record-every N]
                          [--json] [--csv FILE]
     waterrunner paper ground --out DIR [--duration S] [--friction MODE] [--quiet] [--json]
+    waterrunner stability ..., stability-map ..., paper stability ..., paper --out DIR
+        (see waterrunner.stability_cli)
 
 ``paper`` is a group: each paper reproduction (``ground`` now; ``water``, ``stability`` later) is
 one subcommand registered in :data:`PAPER_COMMANDS`. Every subcommand that prints results takes
@@ -36,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from waterrunner import _core
+from waterrunner import _core, stability_cli
 from waterrunner.errors import InvalidParameterError, WaterrunnerError
 from waterrunner.planar import FRICTION_MODES, PlanarResult, simulate
 
@@ -334,6 +336,7 @@ def _cmd_paper_ground(args: argparse.Namespace) -> int:
 #: ``paper`` subparsers. Add ``water`` and ``stability`` here.
 PAPER_COMMANDS: dict[str, Callable[[argparse._SubParsersAction], None]] = {
     "ground": _add_paper_ground,
+    "stability": stability_cli.add_paper_stability,
 }
 
 
@@ -389,6 +392,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--csv", metavar="FILE", help="write the trajectory to FILE")
     p.set_defaults(handler=_cmd_simulate)
 
+    stability_cli.add_subparsers(sub)
+
     p = sub.add_parser(
         "paper",
         help="reproduce the paper's figures",
@@ -397,6 +402,7 @@ def build_parser() -> argparse.ArgumentParser:
     paper_sub = p.add_subparsers(dest="figure", metavar="FIGURES", required=True)
     for add in PAPER_COMMANDS.values():
         add(paper_sub)
+    stability_cli.configure_paper_group(p, paper_sub)
     return parser
 
 

@@ -1,0 +1,172 @@
+"""The stability commands: ``waterrunner stability``, ``stability-map``, ``paper stability`` and
+``paper --out DIR``, run in-process through ``waterrunner.cli.main``.
+
+Runs are kept tiny (a few cells at 6-7 Hz, short transients); the full reproduction is
+``@pytest.mark.slow``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+
+from waterrunner.cli import main
+from waterrunner.paper import report as paper_report
+from waterrunner.stability_cli import parse_axis
+
+TIP_ONLY = ["--param", "joint_contact=0"]
+
+
+def run(capsys, *argv: str) -> tuple[int, str, str]:
+    rc = main(list(argv))
+    out, err = capsys.readouterr()
+    return rc, out, err
+
+
+def test_axis_syntax():
+    assert parse_axis("1:7") == [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]
+    assert parse_axis("0.001:0.003:0.001") == pytest.approx([0.001, 0.002, 0.003])
+    assert parse_axis("7.65e-4,1.22e-3") == [7.65e-4, 1.22e-3]
+
+
+def test_stability_prints_the_paper_configuration_as_json(capsys):
+    rc, out, _ = run(
+        capsys, "stability", "--ei", "1.22e-3", "--freq", "5", "--kd", "0.003", *TIP_ONLY, "--json"
+    )
+    assert rc == 0
+    r = json.loads(out)
+    assert r["classification"] == "stable_limit_cycle"
+    assert len(r["multipliers"]) == 7 and r["max_abs"] < 1
+    assert r["params"]["joint_contact"] == 0.0
+
+
+def test_stability_lstsq_table(capsys):
+    rc, out, _ = run(
+        capsys,
+        "stability",
+        "--ei",
+        "1.22e-3",
+        "--freq",
+        "7",
+        "--method",
+        "lstsq",
+        "--state",
+        "paper",
+        *TIP_ONLY,
+    )
+    assert rc == 0
+    assert "stable limit cycle" in out and "condition number" in out
+
+
+@pytest.mark.parametrize(
+    ("argv", "flag"),
+    [
+        (["stability", "--ei", "-1", "--freq", "5"], "--ei"),
+        (["stability", "--ei", "1e-3", "--freq", "0"], "--freq"),
+        (["stability", "--ei", "1e-3", "--freq", "5", "--method", "newton"], "--method"),
+        (["stability", "--ei", "1e-3", "--freq", "5", "--param", "k_d=1"], "--param"),
+        (["stability-map", "--ei", "1e-3", "--kd", "0.003", "--freq", "7:5"], "--freq"),
+        (["paper"], "--out"),
+    ],
+)
+def test_bad_command_lines_exit_2_naming_the_flag(capsys, argv, flag):
+    rc, _, err = run(capsys, *argv)
+    assert rc == 2
+    assert flag in err
+
+
+def test_stability_map_writes_the_plot_and_csv(capsys, tmp_path):
+    rc, out, err = run(
+        capsys,
+        "stability-map",
+        "--ei",
+        "7.65e-4",
+        "1.22e-3",
+        "--kd",
+        "0.003",
+        "--freq",
+        "6:7",
+        "--periods",
+        "8",
+        *TIP_ONLY,
+        "--out",
+        str(tmp_path),
+    )
+    assert rc == 0
+    assert "4/4 cells" in err  # the progress bar
+    assert "stable all f" in out
+    for name in ("fig13_stability_map.png", "fig13_by_frequency.png", "fig13_stability_map.csv"):
+        assert (tmp_path / name).stat().st_size > 0
+    with (tmp_path / "fig13_stability_map.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert [(float(r["ei"]), float(r["freq_hz"])) for r in rows] == [
+        (7.65e-4, 6.0),
+        (7.65e-4, 7.0),
+        (1.22e-3, 6.0),
+        (1.22e-3, 7.0),
+    ]
+
+
+def test_paper_stability_writes_figures_and_report(capsys, tmp_path):
+    rc, out, _ = run(
+        capsys,
+        "paper",
+        "stability",
+        "--out",
+        str(tmp_path),
+        "--ei",
+        "1.22e-3",
+        "--kd",
+        "0.003",
+        "--freq",
+        "7",
+        "--periods",
+        "10",
+        "--quiet",
+        "--json",
+    )
+    assert rc == 0
+    manifest = json.loads(out)
+    for key in ("fig12_png", "fig13_png", "fig13_by_frequency_png", "report_md"):
+        assert (tmp_path / manifest["files"][key].split("/")[-1]).exists(), key
+    report = (tmp_path / "report.md").read_text()
+    assert "| Fig. 12: Floquet multipliers" in report
+    assert "-0.2286" in report  # the paper's spectrum beside ours
+    assert "![Fig. 12" in report
+    assert manifest["numbers"]["shooting"]["classification"] == "stable_limit_cycle"
+
+
+def test_paper_all_combines_the_parts(tmp_path, monkeypatch):
+    """``paper --out``: one table of every part's anchors, each part's figures embedded."""
+
+    def fake(part):
+        def reproduce(out_dir, progress=None):
+            out_dir.mkdir(parents=True, exist_ok=True)
+            (out_dir / "report.md").write_text(
+                f"# {part}\n\n| paper statement | paper value | ours |\n|---|---|---|\n"
+                f"| {part} anchor | 1 | 2 |\n\n![{part} figure](fig.png)\n"
+            )
+            return {"out_dir": str(out_dir), "files": {"report_md": str(out_dir / "report.md")}}
+
+        return None if part == "water" else reproduce
+
+    monkeypatch.setattr(paper_report, "_entry", fake)
+    m = paper_report.reproduce_all(tmp_path)
+    assert m["missing"] == ["water"] and set(m["parts"]) == {"ground", "stability"}
+    text = (tmp_path / "report.md").read_text()
+    assert "| part | paper statement | paper value | ours |" in text
+    assert "| ground | ground anchor | 1 | 2 |" in text
+    assert "| stability | stability anchor | 1 | 2 |" in text
+    assert "![stability figure](stability/fig.png)" in text
+    assert "Not available in this build: water." in text
+
+
+@pytest.mark.slow
+def test_paper_all_runs_every_available_part(capsys, tmp_path):
+    rc, out, _ = run(capsys, "paper", "--out", str(tmp_path), "--quiet")
+    assert rc == 0
+    text = (tmp_path / "report.md").read_text()
+    assert "| stability | Fig. 12: Floquet multipliers" in text
+    assert "| ground |" in text
