@@ -72,9 +72,15 @@ def test_negative_damping_is_unstable_periodic():
 def test_duffing_chaos_is_chaotic():
     """ẍ + 0.3ẋ - x + x³ = 0.5 cos 1.2t, the textbook strange attractor."""
     r = oscillator_floquet(
-        damping=0.3, stiffness=-1.0, cubic=1.0, force=0.5, freq_hz=1.2 / (2 * np.pi),
-        z0=(1.0, 0.0), steps_per_period=500, transient_periods=200,
-    )  # fmt: skip
+        damping=0.3,
+        stiffness=-1.0,
+        cubic=1.0,
+        force=0.5,
+        freq_hz=1.2 / (2 * np.pi),
+        z0=(1.0, 0.0),
+        steps_per_period=500,
+        transient_periods=200,
+    )
     assert r.classification == "chaotic"
     assert r.tail_period is None
     assert np.all(np.isfinite(r.sections))
@@ -139,6 +145,17 @@ def test_spectrum_converges_with_the_step_at_the_paper_configuration(paper_runs)
     assert change < 0.01, change
 
 
+def test_the_multipliers_do_not_depend_on_the_section_phase(paper_runs):
+    """Floquet multipliers belong to the orbit, not to the section: another reference phase Θ0
+    samples the same limit cycle elsewhere and must give the same spectrum."""
+    r = paper_runs["shooting"]
+    for phase in (1.0, -2.5):
+        other = floquet(**PAPER_CONFIG, section_phase=phase, check_fd_step=False, **PAPER_PARAMS)
+        assert other.classification == "stable_limit_cycle"
+        assert not np.allclose(other.fixed_point, r.fixed_point, atol=1e-3)
+        np.testing.assert_allclose(other.multipliers[:3], r.multipliers[:3], atol=2e-3)
+
+
 def test_the_paper_state_is_rank_deficient_at_a_stroboscopic_section():
     """y_i - y is a constant at a fixed crank phase: the fit of X has an infinite condition
     number, rank 4 and zero multipliers (the paper's 0.003 is such a one)."""
@@ -193,6 +210,7 @@ def test_paper_friction_needs_the_transient_least_squares():
         ({"skip_periods": 50}, "skip_periods"),
         ({"fd_step": 0.0}, "fd_step"),
         ({"dt": -1e-4}, "dt"),
+        ({"section_phase": float("inf")}, "section_phase"),
         ({"no_such_param": 1.0}, "no_such_param"),
         ({"l3": 0.0}, "l3"),
         ({"method": "shooting", "state": "paper"}, "state"),
@@ -227,13 +245,18 @@ def test_the_map_is_independent_of_the_thread_count():
 def test_the_map_has_the_documented_layout_and_progress():
     calls = []
     m = stability_map(
-        [7.65e-4, 1.22e-3], [0.003], [7.0], transient_periods=8,
-        progress=lambda done, total: calls.append((done, total)), **PAPER_PARAMS,
-    )  # fmt: skip
+        [7.65e-4, 1.22e-3],
+        [0.003],
+        [7.0],
+        transient_periods=8,
+        progress=lambda done, total: calls.append((done, total)),
+        **PAPER_PARAMS,
+    )
     assert m.classification.shape == (2, 1, 1) and m.max_abs.shape == (2, 1, 1)
     assert calls == [(1, 2), (2, 2)]
-    single = floquet(1.22e-3, 7.0, 0.003, transient_periods=8, check_fd_step=False, seed=1,
-                     **PAPER_PARAMS)  # fmt: skip
+    single = floquet(
+        1.22e-3, 7.0, 0.003, transient_periods=8, check_fd_step=False, seed=1, **PAPER_PARAMS
+    )
     assert m.max_abs[1, 0, 0] == single.max_abs
     assert m.stable_all_frequencies.shape == (2, 1)
     rows = m.rows()

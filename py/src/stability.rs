@@ -117,9 +117,10 @@ fn analysis_dict<'py>(py: Python<'py>, a: &FloquetAnalysis) -> PyResult<Bound<'p
     Ok(d)
 }
 
-/// Floquet analysis of the planar robot (`params` overrides, friction mode, frequency, step).
+/// Floquet analysis of the planar robot (`params` overrides, friction mode, frequency, step,
+/// pair 0's crank angle at the sections and at the start).
 #[pyfunction]
-#[pyo3(signature = (params, friction, freq_hz, dt_s, method, coords, samples, options))]
+#[pyo3(signature = (params, friction, freq_hz, dt_s, crank_phase0, method, coords, samples, options))]
 #[allow(clippy::too_many_arguments)]
 pub fn floquet_planar<'py>(
     py: Python<'py>,
@@ -127,6 +128,7 @@ pub fn floquet_planar<'py>(
     friction: &str,
     freq_hz: f64,
     dt_s: f64,
+    crank_phase0: f64,
     method: &str,
     coords: &str,
     samples: &str,
@@ -135,7 +137,7 @@ pub fn floquet_planar<'py>(
     let p = params_from(params)?;
     let mode: FrictionMode = friction.parse().map_err(pyo3::exceptions::PyValueError::new_err)?;
     let o = options_from(method, coords, samples, options)?;
-    let config = PlanarConfig { running_freq_hz: freq_hz, dt_s, ..PlanarConfig::default() };
+    let config = PlanarConfig { running_freq_hz: freq_hz, dt_s, crank_phase0, ..PlanarConfig::default() };
     let used = p.clone();
     let (a, dt, spp) = py
         .detach(move || {

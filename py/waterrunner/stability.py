@@ -246,6 +246,7 @@ def floquet(
     samples: str = "perturbed",
     friction: str = "regularized",
     dt: float | None = None,
+    section_phase: float = 0.0,
     transient_periods: int = 40,
     skip_periods: int = 0,
     perturbation: float = 1e-4,
@@ -274,6 +275,8 @@ def floquet(
             ``"transient"`` (the transient from rest, minus ``skip_periods`` leading sections).
         friction: ``"regularized"`` (default; a smooth map) or ``"paper"`` (stick/slip: only
             ``method="lstsq", samples="transient"`` applies, the map carrying hidden stick state).
+        section_phase: The section's reference phase Θ0: pair 0's crank angle θ2 (rad, from
+            forward) at the sections t = kT; the run from rest starts there too.
         dt: Largest integration step (s, divides the period); default
             :data:`FLOQUET_DEFAULT_DT`, a quarter of the planar default, at which the spectrum
             has converged (the regularised stick is stiff for RK4 at 2e-4 s).
@@ -320,7 +323,10 @@ def floquet(
         "k_d": _number("k_d", k_d, minimum=0.0),
         **_param_overrides(params),
     }
-    raw = _core.floquet_planar(overrides, friction, freq_hz, dt, method, state, samples, options)
+    phase = _number("section_phase", section_phase)
+    raw = _core.floquet_planar(
+        overrides, friction, freq_hz, dt, phase, method, state, samples, options
+    )
     return _result(raw, method, state)
 
 
