@@ -13,15 +13,18 @@
 //!   period k to within 10⁻⁶ of the scale. k = 1 is "settled".
 //! - The class describes what the run does, using the period-T orbit when one is found (by
 //!   Newton from the transient's [`closest_return`], or the least squares' fixed point). The
-//!   run "settles" when its tail has period 1 or its measured settling time (below) exists.
+//!   run "settles" when its tail has period 1, or when its last section is within 1e-3 of its
+//!   largest distance from the fixed point ([`converges`]; a slowly converging cycle whose tail
+//!   is not yet periodic to 1e-6). (The 2 % rule of the settling time is too loose for this: a
+//!   small bounded wandering near an unstable orbit passes it.)
 //!   1. an orbit with max|λ| < 1 → stable limit cycle (for lstsq the run must also settle,
 //!      since a fit alone does not prove that an orbit exists);
 //!   2. a tail of period k ≥ 2 → subharmonic;
 //!   3. an orbit with max|λ| ≥ 1 that the run leaves — its scaled distance from the orbit over
 //!      the second half of the transient more than twice that over the first half ([`growth`])
 //!      — or whose tail sits on it → unstable periodic;
-//!   4. a run that settles without an orbit (Newton failed; should not happen) → stable,
-//!      without multipliers;
+//!   4. no orbit found (Newton failed) but a settled tail (should not happen) → stable, without
+//!      multipliers;
 //!   5. otherwise bounded, neither settling nor growing → chaotic (the multipliers of an
 //!      unstable orbit found inside the chaotic set are still reported).
 //! - The measured settling time compares the transient's sections with the method's fixed
@@ -272,6 +275,16 @@ pub fn closest_return(samples: &[Vec<Real>], scale: &[Real]) -> Vec<Real> {
     samples[best.1].clone()
 }
 
+/// Whether the last of `samples` is within 1e-3 of the largest scaled distance of any sample
+/// from `center` (a run converging onto it).
+pub fn converges(samples: &[Vec<Real>], center: &[Real], scale: &[Real]) -> bool {
+    let dist = |s: &Vec<Real>| {
+        s.iter().zip(center).zip(scale).map(|((a, b), w)| ((a - b) / w).abs()).fold(0.0, Real::max)
+    };
+    let largest = samples.iter().map(dist).fold(0.0, Real::max);
+    samples.last().is_some_and(|s| largest > 0.0 && dist(s) <= 1e-3 * largest)
+}
+
 /// Ratio of the largest scaled distance from `center` over the second half of `samples` to
 /// that over the first half (∞ if the first half sits on `center`).
 pub fn growth(samples: &[Vec<Real>], center: &[Real], scale: &[Real]) -> Real {
@@ -292,7 +305,7 @@ pub fn growth(samples: &[Vec<Real>], center: &[Real], scale: &[Real]) -> Real {
 
 /// The class of a run from its transient sections, the tail period, the period-T orbit
 /// (fixed point, max|λ|) if one was found, and whether the run settles (a tail of period 1, or
-/// a measured settling time onto the orbit); the rules are in the module docs. `proven` says
+/// [`converges`] onto the orbit); the rules are in the module docs. `proven` says
 /// whether the orbit is a solution of P(z) = z (shooting) rather than a fit (lstsq).
 pub fn classify(
     samples: &[Vec<Real>],
@@ -308,7 +321,7 @@ pub fn classify(
         (Some((z, m)), t) if m >= 1.0 && (t == Some(1) || growth(samples, z, scale) > 2.0) => {
             Classification::UnstablePeriodic
         }
-        _ if settles => Classification::StableLimitCycle,
+        (None, _) if settles => Classification::StableLimitCycle,
         _ => Classification::Chaotic,
     }
 }
@@ -430,8 +443,8 @@ pub fn analyse<S: PeriodicSystem + ?Sized>(
                 out.fixed_point = Some(fit.fixed_point);
             }
             out.measured_settling_s = settling_on(system, &out, coords)?;
-            let settles = tail == Some(1) || out.measured_settling_s.is_some();
             let orbit = out.fixed_point.as_deref().map(|z| (z, out.max_abs));
+            let settles = tail == Some(1) || orbit.is_some_and(|(z, _)| converges(&transient, z, &scale));
             out.classification = classify(&transient, &scale, tail, orbit, settles, true);
         }
         Method::Lstsq => {
@@ -468,10 +481,10 @@ pub fn analyse<S: PeriodicSystem + ?Sized>(
             out.jacobian = Some(fit.jacobian);
             out.fixed_point = Some(fit.fixed_point.as_slice().to_vec());
             out.measured_settling_s = settling_on(system, &out, coords)?;
-            let settles = tail == Some(1) || out.measured_settling_s.is_some();
             let obs_scale = system.observed_scale(coords)?;
             let xf = out.fixed_point.as_deref().filter(|x| x.iter().all(|v| v.is_finite()));
             let orbit = xf.map(|x| (x, out.max_abs));
+            let settles = tail == Some(1) || xf.is_some_and(|x| converges(&out.sections, x, &obs_scale));
             out.classification = classify(&out.sections, &obs_scale, tail, orbit, settles, false);
         }
     }
@@ -510,6 +523,32 @@ mod tests {
         assert_eq!(tail_period(&p3, &scale, 1e-6, 4), Some(3));
         let none: Vec<Vec<Real>> = (0..12).map(|i| vec![(i as Real).sin()]).collect();
         assert_eq!(tail_period(&none, &scale, 1e-6, 4), None);
+    }
+
+    #[test]
+    fn classification_rules() {
+        let scale = [1.0];
+        let center = [0.0];
+        let decaying: Vec<Vec<Real>> = (0..30).map(|i| vec![0.7f64.powi(i)]).collect();
+        let growing: Vec<Vec<Real>> = (0..20).map(|i| vec![1.3f64.powi(i)]).collect();
+        // Wandering at 2 % of the first deviation: passes the 2 % settling rule, not `converges`.
+        let wandering: Vec<Vec<Real>> =
+            (0..20).map(|i| vec![if i == 0 { 1.0 } else { 0.015 * (i as Real).sin() }]).collect();
+        assert!(converges(&decaying, &center, &scale));
+        assert!(!converges(&wandering, &center, &scale));
+        let orbit = |m: Real| Some((&center[..], m));
+        use Classification::*;
+        assert_eq!(classify(&decaying, &scale, None, orbit(0.7), false, true), StableLimitCycle);
+        assert_eq!(classify(&decaying, &scale, None, orbit(0.7), false, false), Chaotic, "an unproven fit");
+        assert_eq!(classify(&decaying, &scale, None, orbit(0.7), true, false), StableLimitCycle);
+        assert_eq!(classify(&growing, &scale, None, orbit(1.3), false, true), UnstablePeriodic);
+        assert_eq!(classify(&wandering, &scale, None, orbit(1.2), false, true), Chaotic);
+        assert_eq!(
+            classify(&wandering, &scale, Some(2), orbit(1.2), false, true),
+            Subharmonic { periods: 2 }
+        );
+        assert_eq!(classify(&wandering, &scale, None, None, false, true), Chaotic);
+        assert_eq!(classify(&decaying, &scale, Some(1), None, true, true), StableLimitCycle);
     }
 
     #[test]
