@@ -139,6 +139,12 @@ def _opt(v: float | None, fmt: str = ".2f", unit: str = " s", none: str = "—")
     return none if v is None or not math.isfinite(v) else f"{v:{fmt}}{unit}"
 
 
+def _cond(v: float | None) -> str:
+    if v is None:
+        return "—"
+    return "∞" if math.isinf(v) else f"{v:.2g}"
+
+
 def _stderr_progress(title: str) -> ProgressFn:
     tty = bool(getattr(sys.stderr, "isatty", lambda: False)())
 
@@ -166,7 +172,13 @@ def _fig12(
     fig = Figure(figsize=(11.0, 9.0), layout="constrained")
     axes = fig.subplots(2, 2)
     k = np.arange(sections.shape[0])
-    xf = lstsq_x.fixed_point
+    # The shooting fixed point z* in the paper's X: y_i - y and ẏ_i - ẏ are constants at the
+    # section (the crank is always at the same angle there), read off the section samples.
+    xf = None
+    if shooting.fixed_point is not None:
+        z = shooting.fixed_point
+        off = sections[0, 2:4] - sections[0, 0:2]
+        xf = np.array([z[0], z[1], z[0] + off[0], z[1] + off[1], z[2], z[3]])
     panels = (
         (axes[0, 0], 0, 1, 1e3, 1.0, "y, COM height (mm)", "ẏ (m/s)"),
         (axes[0, 1], 2, 3, 1e3, 1.0, "y_i, foot joint height (mm)", "ẏ_i (m/s)"),
@@ -206,7 +218,7 @@ def _fig12(
             Line2D([], [], marker="o", ls="", color="tab:olive", mec="k"),
             Line2D([], [], marker="*", ls="", color="tab:red", ms=12, mec="k"),
         ],
-        ["trajectory", "Poincaré section X_i", "fixed point X_f"],
+        ["trajectory", "Poincaré section X_i", "fixed point (shooting)"],
         loc="best",
         fontsize=8,
     )
@@ -235,8 +247,12 @@ def _fig12(
             label=label,
         )
     ax.set_aspect("equal")
-    ax.set_xlim(-1.15, 1.15)
-    ax.set_ylim(-1.15, 1.15)
+    radius = max(
+        [1.0] + [float(np.nanmax(np.abs(lam))) for lam, *_ in series if np.isfinite(lam).any()]
+    )
+    lim = 1.15 * min(radius, 100.0)
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
     ax.set_xlabel("Re λ")
     ax.set_ylabel("Im λ")
     ax.grid(True, alpha=0.3)
@@ -500,7 +516,7 @@ def _report(
     )
     add(
         "| Fig. 12: a multiplier ≈ 0 (0.003) | 0.003 "
-        f"| lstsq on X: rank {lx['rank']} of 6, condition {_opt(lx['condition'], '.2g', '')} — "
+        f"| lstsq on X: rank {lx['rank']} of 6, condition {_cond(lx['condition'])} — "
         "y_i − y is constant at a stroboscopic section, so X has two zero-multiplier "
         "directions; the pad modes of z decay within a period (multipliers ~1e-7 and less) |"
     )
