@@ -22,7 +22,7 @@ $(VENV)/.installed: $(BIN)/activate pyproject.toml $(RUST_SOURCES)
 	@touch $@
 
 demo: $(VENV)/.installed
-	$(BIN)/waterrunner paper ground --out $(OUT)/ground
+	$(BIN)/waterrunner paper --out $(OUT)
 
 test: lint test-rust test-python
 
@@ -40,6 +40,11 @@ test-python: $(VENV)/.installed
 
 test-slow: $(VENV)/.installed
 	$(PY) -m pytest -q -m slow
+	cargo test -p env-core -- --ignored
+
+# Speed figures of the README: criterion benches of env-core (about 30 s).
+bench:
+	cargo bench -p env-core --bench batch
 
 clean:
 	rm -rf $(VENV) target $(OUT) py/waterrunner/_core*.so

@@ -23,8 +23,10 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod batch;
 pub mod cantilever;
 pub mod contact;
+pub mod env;
 pub mod error;
 pub mod floquet;
 pub mod footpad;
@@ -38,6 +40,7 @@ pub mod parallel;
 pub mod params;
 pub mod planar;
 pub mod poincare;
+pub mod rng;
 pub mod spatial;
 pub mod stability;
 pub mod stability_map;
@@ -48,7 +51,11 @@ pub use error::ModelError;
 
 /// The names most users need, in one import.
 pub mod prelude {
+    pub use crate::batch::{Batch, BatchInfo};
     pub use crate::contact::FrictionMode;
+    pub use crate::env::{
+        EnvConfig, EpisodeEnd, RobotEnv, RobotState, StepInfo, TerrainPreset, ACTION_DIM, OBS_DIM, OBS_NAMES,
+    };
     pub use crate::error::ModelError;
     pub use crate::floquet::{lstsq, map_jacobian, shooting, LstsqFit, ShootingFit, ShootingOptions};
     pub use crate::linkage::{LegKinematics, Linkage};
@@ -56,6 +63,8 @@ pub mod prelude {
     pub use crate::params::Params;
     pub use crate::planar::{PlanarConfig, PlanarModel, PlanarRun, PlanarSummary};
     pub use crate::poincare::{PeriodicSystem, PlanarPoincare, SectionState};
+    pub use crate::rng::Rng;
+    pub use crate::spatial::{Command, SpatialModel, SpatialOptions};
     pub use crate::stability::{analyse, Classification, FloquetAnalysis, FloquetOptions, Method, Samples};
     pub use crate::stability_map::{stability_map, MapCell, MapSpec, StabilityMap};
     pub use crate::terrain::{Surface, Terrain};

@@ -24,11 +24,9 @@ default joint contact (``joint_contact = 1``). The paper's values are constants 
 from __future__ import annotations
 
 import csv
-import json
 import math
 import os
-import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -37,8 +35,16 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Rectangle
 
-from waterrunner import _core
 from waterrunner.errors import InvalidParameterError
+from waterrunner.paper._common import (
+    ProgressFn,
+    output_dir,
+    paper_overrides,
+    progress_fn,
+    save_figure,
+    sci,
+    write_manifest,
+)
 from waterrunner.planar import simulate
 from waterrunner.stability import (
     FLOQUET_DEFAULT_DT,
@@ -71,15 +77,6 @@ CLASS_COLORS = {
     "diverged": "black",
 }
 
-ProgressFn = Callable[[int, int], None]
-
-
-def _save(fig: Figure, path: Path) -> None:
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-
-    FigureCanvasAgg(fig)
-    fig.savefig(path, dpi=120)
-
 
 def _cell(v: object) -> str:
     if v is None:
@@ -96,33 +93,6 @@ def _write_csv(path: Path, header: Sequence[str], rows: Sequence[Sequence[object
         w.writerow(header)
         for row in rows:
             w.writerow([_cell(v) for v in row])
-
-
-def _jsonable(obj: Any) -> Any:
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, Path):
-        return str(obj)
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (int, np.integer)):
-        return int(obj)
-    if isinstance(obj, complex):
-        return [_jsonable(obj.real), _jsonable(obj.imag)]
-    if isinstance(obj, (float, np.floating)):
-        f = float(obj)
-        return f if math.isfinite(f) else None
-    return obj
-
-
-def _sci(v: float, digits: int = 3) -> str:
-    mant, exp = f"{v:.{digits - 1}e}".split("e")
-    mant = mant.rstrip("0").rstrip(".") if "." in mant else mant
-    return f"{mant}e{int(exp)}"
 
 
 def _lam(values: np.ndarray, digits: int = 4) -> str:
@@ -143,17 +113,6 @@ def _cond(v: float | None) -> str:
     if v is None:
         return "—"
     return "∞" if math.isinf(v) else f"{v:.2g}"
-
-
-def _stderr_progress(title: str) -> ProgressFn:
-    tty = bool(getattr(sys.stderr, "isatty", lambda: False)())
-
-    def report(done: int, total: int) -> None:
-        line = f"{title}: {done}/{total} cells"
-        sys.stderr.write(("\r" + line + ("\n" if done >= total else "")) if tty else line + "\n")
-        sys.stderr.flush()
-
-    return report
 
 
 # --------------------------------------------------------------------------------------------
@@ -263,12 +222,12 @@ def _fig12(
         fontsize=9,
     )
     fig.suptitle(
-        f"Fig. 12: phase plots and Floquet multipliers, EI = {_sci(PAPER_CONFIG['ei'])} N m², "
+        f"Fig. 12: phase plots and Floquet multipliers, EI = {sci(PAPER_CONFIG['ei'])} N m², "
         f"f = {PAPER_CONFIG['freq_hz']:g} Hz, K_d = {PAPER_CONFIG['k_d']:g} N m s\n{subtitle}",
         fontsize=11,
     )
     png = out / "fig12_phase_plots.png"
-    _save(fig, png)
+    save_figure(fig, png)
 
     sec_csv = out / "fig12_sections.csv"
     _write_csv(
@@ -320,7 +279,7 @@ def plot_stability_map(out: Path, m: StabilityMap, subtitle: str) -> dict[str, P
     paper = (PAPER_CONFIG["ei"], PAPER_CONFIG["k_d"] * 1e3)
     ax.plot(*paper, marker="s", ms=22, mfc="none", mec="tab:blue", mew=1.5, ls="")
     ax.set_xscale("log")
-    ax.set_xticks(m.ei, [_sci(v) for v in m.ei])
+    ax.set_xticks(m.ei, [sci(v) for v in m.ei])
     ax.minorticks_off()
     pad_x = (math.log(m.ei.max()) - math.log(m.ei.min())) * 0.08 or 0.1
     ax.set_xlim(m.ei.min() * math.exp(-pad_x), m.ei.max() * math.exp(pad_x))
@@ -350,7 +309,7 @@ def plot_stability_map(out: Path, m: StabilityMap, subtitle: str) -> dict[str, P
         fontsize=10,
     )
     png = out / "fig13_stability_map.png"
-    _save(fig, png)
+    save_figure(fig, png)
 
     cols = min(n_f, 4)
     rows = math.ceil(n_f / cols)
@@ -384,7 +343,7 @@ def plot_stability_map(out: Path, m: StabilityMap, subtitle: str) -> dict[str, P
                 )
         ax.set_xlim(-0.5, m.ei.size - 0.5)
         ax.set_ylim(-0.5, m.k_d.size - 0.5)
-        ax.set_xticks(range(m.ei.size), [_sci(v) for v in m.ei], fontsize=7, rotation=30)
+        ax.set_xticks(range(m.ei.size), [sci(v) for v in m.ei], fontsize=7, rotation=30)
         ax.set_yticks(range(m.k_d.size), [f"{v * 1e3:g}" for v in m.k_d], fontsize=7)
         ax.set_title(f"{f:g} Hz", fontsize=9)
         if k % cols == 0:
@@ -409,7 +368,7 @@ def plot_stability_map(out: Path, m: StabilityMap, subtitle: str) -> dict[str, P
         fontsize=10,
     )
     png2 = out / "fig13_by_frequency.png"
-    _save(fig, png2)
+    save_figure(fig, png2)
     csv_path = m.write_csv(out / "fig13_stability_map.csv")
     return {"png": png, "by_frequency_png": png2, "csv": csv_path}
 
@@ -470,7 +429,7 @@ def _report(
     mp = n["map"]
     lines: list[str] = []
     add = lines.append
-    cfg = f"EI {_sci(PAPER_CONFIG['ei'])} N m², {PAPER_CONFIG['freq_hz']:g} Hz, K_d 0.003 N m s"
+    cfg = f"EI {sci(PAPER_CONFIG['ei'])} N m², {PAPER_CONFIG['freq_hz']:g} Hz, K_d 0.003 N m s"
     add("# Stability: paper vs waterrunner (Figs. 12–13)")
     add("")
     add(
@@ -534,7 +493,7 @@ def _report(
         "when the difference step grows 10× |"
     )
     stable_all = mp["stable_all_frequencies"]
-    sa_txt = ", ".join(f"({_sci(e)}, {k * 1e3:g})" for e, k in stable_all) or "none"
+    sa_txt = ", ".join(f"({sci(e)}, {k * 1e3:g})" for e, k in stable_all) or "none"
     add(
         f"| Fig. 13: designs stable at every frequency {m.freq_hz.min():g}–"
         f"{m.freq_hz.max():g} Hz | a stable region | {len(stable_all)}/"
@@ -596,32 +555,17 @@ def reproduce_stability(
         params: Parameter overrides on top of :data:`PAPER_PARAMS` (the paper's tip-only
             contact); ``ei`` and ``k_d`` are set by the figures.
         progress: ``True`` for a progress line on stderr during the map, a callable
-            ``progress(done, total)``, or ``None``/``False``.
+            ``progress(done, total, label)``, or ``None``/``False``.
 
     Returns:
         A JSON-serialisable manifest: ``out_dir``, ``files`` (name → path), ``numbers``.
     """
-    overrides = dict(PAPER_PARAMS)
-    overrides.update(params or {})
-    for name in ("ei", "k_d"):
-        if name in overrides:
-            raise InvalidParameterError(f"params may not set {name}: the figures choose it")
-    unknown = sorted(set(overrides) - set(_core.default_params()))
-    if unknown:
-        raise InvalidParameterError(f"unknown parameter {unknown[0]!r}")
-    if progress is True:
-        progress = _stderr_progress("stability map")
-    elif progress is False:
-        progress = None
-    elif progress is not None and not callable(progress):
-        raise InvalidParameterError(
-            f"progress must be None, a bool or a callable, got {progress!r}"
-        )
+    overrides = paper_overrides({**PAPER_PARAMS, **(params or {})})
+    if "k_d" in overrides:
+        raise InvalidParameterError("params may not set k_d: the figures choose it")
+    report = progress_fn(progress, "stability map", "cells", every=1)
     dt = FLOQUET_DEFAULT_DT if dt is None else dt
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise InvalidParameterError(f"out_dir {str(out)!r} exists and is not a directory")
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_dir(out_dir)
 
     common = {"dt": dt, "transient_periods": transient_periods, **overrides}
     shooting = floquet(**PAPER_CONFIG, method="shooting", **common)
@@ -652,7 +596,7 @@ def reproduce_stability(
         freq_hz,
         dt=dt,
         transient_periods=transient_periods,
-        progress=progress,
+        progress=None if report is None else (lambda done, total: report(done, total, "")),
         **overrides,
     )
     for key, p in plot_stability_map(out, smap, note).items():
@@ -673,7 +617,8 @@ def reproduce_stability(
     files["report_md"] = out / "report.md"
     _report(files["report_md"], files, numbers, smap, dt, overrides)
     files["manifest_json"] = out / "manifest.json"
-    manifest = _jsonable(
+    return write_manifest(
+        files["manifest_json"],
         {
             "figure": "stability",
             "out_dir": out.resolve(),
@@ -682,9 +627,5 @@ def reproduce_stability(
             "map_axes": {"ei": list(ei), "k_d": list(k_d), "freq_hz": list(freq_hz)},
             "files": {k: v.resolve() for k, v in files.items()},
             "numbers": numbers,
-        }
+        },
     )
-    files["manifest_json"].write_text(
-        json.dumps(manifest, indent=2, allow_nan=False) + "\n", encoding="utf-8"
-    )
-    return manifest
