@@ -22,8 +22,7 @@ $(VENV)/.installed: $(BIN)/activate pyproject.toml $(RUST_SOURCES)
 	@touch $@
 
 demo: $(VENV)/.installed
-	$(BIN)/waterrunner paper ground --out $(OUT)/ground
-	$(BIN)/waterrunner paper water --out $(OUT)/water
+	$(BIN)/waterrunner paper --out $(OUT)
 
 test: lint test-rust test-python
 

@@ -3,7 +3,8 @@
 //! The physics of the basilisk-lizard-inspired *water runner* (Park & Sitti, "Compliant footpad
 //! design analysis for a bio-inspired quadruped amphibious robot"): four-bar legs driven at a
 //! crank speed, pseudo-rigid-body (PRBM) compliant footpads, visco-elastic ground contact with
-//! stick/slip friction.
+//! stick/slip friction; and the stability analysis of its gaits (Poincaré sections, Floquet
+//! multipliers, the stability map of Fig. 13) on any system with a periodic reference phase.
 //!
 //! Equation numbers in doc comments, written "Eq. N", refer to that paper; section numbers
 //! written "MODEL §N" refer to the project's model decisions (`shared/MODEL.md`), which fix what
@@ -27,17 +28,22 @@ pub mod cantilever;
 pub mod contact;
 pub mod env;
 pub mod error;
+pub mod floquet;
 pub mod footpad;
 pub mod integrator;
 pub mod linkage;
 pub mod math;
 pub mod motor;
+pub mod oscillator;
 pub mod pad;
 pub mod parallel;
 pub mod params;
 pub mod planar;
+pub mod poincare;
 pub mod rng;
 pub mod spatial;
+pub mod stability;
+pub mod stability_map;
 pub mod terrain;
 pub mod water;
 
@@ -51,10 +57,15 @@ pub mod prelude {
         EnvConfig, EpisodeEnd, RobotEnv, RobotState, StepInfo, TerrainPreset, ACTION_DIM, OBS_DIM, OBS_NAMES,
     };
     pub use crate::error::ModelError;
+    pub use crate::floquet::{lstsq, map_jacobian, shooting, LstsqFit, ShootingFit, ShootingOptions};
     pub use crate::linkage::{LegKinematics, Linkage};
+    pub use crate::oscillator::ForcedOscillator;
     pub use crate::params::Params;
     pub use crate::planar::{PlanarConfig, PlanarModel, PlanarRun, PlanarSummary};
+    pub use crate::poincare::{PeriodicSystem, PlanarPoincare, SectionState};
     pub use crate::rng::Rng;
     pub use crate::spatial::{Command, SpatialModel, SpatialOptions};
+    pub use crate::stability::{analyse, Classification, FloquetAnalysis, FloquetOptions, Method, Samples};
+    pub use crate::stability_map::{stability_map, MapCell, MapSpec, StabilityMap};
     pub use crate::terrain::{Surface, Terrain};
 }

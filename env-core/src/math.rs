@@ -32,3 +32,6 @@ pub type Mat3 = nalgebra::Matrix3<Real>;
 
 /// A quaternion (coordinates [i, j, k, w]).
 pub type Quat = nalgebra::Quaternion<Real>;
+
+/// A complex number (Floquet multipliers).
+pub type Complex = nalgebra::Complex<Real>;

@@ -18,6 +18,7 @@ pub fn to_py(err: ModelError) -> PyErr {
             ModelError::InvalidOption { .. } | ModelError::InvalidChoice { .. } => "InvalidParameterError",
             ModelError::Linkage(_) | ModelError::Terrain(_) => "InvalidParameterError",
             ModelError::BufferLength { .. } | ModelError::NonFiniteAction { .. } => "InvalidParameterError",
+            ModelError::Unsupported(_) => "InvalidParameterError",
             ModelError::Diverged { .. } => "SimulationDivergedError",
         };
         match class(py, name) {

@@ -7,6 +7,7 @@ mod config;
 mod constants;
 mod errors;
 mod planar;
+mod stability;
 mod water;
 
 use pyo3::prelude::*;
@@ -16,6 +17,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(planar::default_params, m)?)?;
     m.add_function(wrap_pyfunction!(planar::leg_kinematics, m)?)?;
     m.add_function(wrap_pyfunction!(planar::planar_simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(stability::floquet_planar, m)?)?;
+    m.add_function(wrap_pyfunction!(stability::floquet_oscillator, m)?)?;
+    m.add_function(wrap_pyfunction!(stability::stability_map, m)?)?;
+    m.add_function(wrap_pyfunction!(stability::planar_paper_state, m)?)?;
     m.add_function(wrap_pyfunction!(water::projected_length_ratio, m)?)?;
     m.add_function(wrap_pyfunction!(water::lift_reduction_percent, m)?)?;
     m.add_function(wrap_pyfunction!(water::distance_per_step_grid, m)?)?;
@@ -26,6 +31,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(config::default_env_config, m)?)?;
     constants::add(m)?;
     m.add("PLANAR_DEFAULT_DT", env_core::planar::PlanarConfig::DEFAULT_DT_S)?;
+    m.add("FLOQUET_DEFAULT_DT", env_core::stability::FLOQUET_DT_S)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

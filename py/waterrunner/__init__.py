@@ -8,7 +8,7 @@ the ``rl`` extra) and the ``waterrunner`` command line.
 
 from __future__ import annotations
 
-from waterrunner import planar
+from waterrunner import planar, stability
 from waterrunner._core import (
     ACTION_DIM,
     ACTION_NAMES,
@@ -38,4 +38,5 @@ __all__ = [
     "default_env_config",
     "default_params",
     "planar",
+    "stability",
 ]

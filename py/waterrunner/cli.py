@@ -13,9 +13,11 @@ Subcommands::
     waterrunner paper ground --out DIR [--duration S] [--friction MODE] [--quiet] [--json]
     waterrunner paper water --out DIR [--ei-count N] [--ground-duration S]
                             [--water-duration S] [--friction MODE] [--quiet] [--json]
+    waterrunner stability ..., stability-map ..., paper stability ..., paper --out DIR
+        (see waterrunner.stability_cli)
 
-``paper`` is a group: each paper reproduction (``ground``, ``water`` now; ``stability`` later)
-is one subcommand registered in :data:`PAPER_COMMANDS`. Every subcommand that prints results takes
+``paper`` is a group: each paper reproduction (``ground``, ``water``, ``stability``) is one
+subcommand registered in :data:`PAPER_COMMANDS`. Every subcommand that prints results takes
 ``--json`` (machine-readable output on stdout; progress and errors go to stderr).
 
 Exit status: 0 on success, 2 for a bad command line or a bad value (a one-line
@@ -42,7 +44,7 @@ from typing import Any
 
 import numpy as np
 
-from waterrunner import _core, water
+from waterrunner import _core, stability_cli, water
 from waterrunner.errors import InvalidParameterError, WaterrunnerError
 from waterrunner.planar import FRICTION_MODES, PlanarResult, simulate
 
@@ -554,10 +556,11 @@ def _print_manifest(args: argparse.Namespace, manifest: dict[str, Any]) -> None:
 
 
 #: ``paper`` subcommands: name → function adding its parser (with ``handler`` set) to the
-#: ``paper`` subparsers. Add ``stability`` here.
+#: ``paper`` subparsers.
 PAPER_COMMANDS: dict[str, Callable[[argparse._SubParsersAction], None]] = {
     "ground": _add_paper_ground,
     "water": _add_paper_water,
+    "stability": stability_cli.add_paper_stability,
 }
 
 
@@ -612,6 +615,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the summaries as JSON")
     p.add_argument("--csv", metavar="FILE", help="write the trajectory to FILE")
     p.set_defaults(handler=_cmd_simulate)
+
+    stability_cli.add_subparsers(sub)
 
     p = sub.add_parser(
         "water",
@@ -675,6 +680,7 @@ def build_parser() -> argparse.ArgumentParser:
     paper_sub = p.add_subparsers(dest="figure", metavar="FIGURES", required=True)
     for add in PAPER_COMMANDS.values():
         add(paper_sub)
+    stability_cli.configure_paper_group(p, paper_sub)
     return parser
 
 

@@ -7,9 +7,12 @@ JSON-serialisable manifest:
 - :func:`waterrunner.paper.ground.reproduce_ground` — ground locomotion, Figs. 4 and 6–9.
 - :func:`waterrunner.paper.water.reproduce_water` — water locomotion and the footpad cost,
   Figs. 10 and 11.
+- :func:`waterrunner.paper.stability.reproduce_stability` — stability, Figs. 12 and 13.
+- :func:`waterrunner.paper.report.reproduce_all` — all of them and one combined report.
 
 The command line exposes them as ``waterrunner paper <name>`` (``waterrunner paper ground``,
-``waterrunner paper water``). The entry points are imported on first use, so that importing
+``waterrunner paper water``, ``waterrunner paper stability``) and ``waterrunner paper --out
+DIR``. The entry points are imported on first use, so that importing
 this package (or its light ``_common`` module) does not load matplotlib.
 """
 
@@ -19,12 +22,16 @@ from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from waterrunner.paper.ground import reproduce_ground
+    from waterrunner.paper.report import reproduce_all
+    from waterrunner.paper.stability import reproduce_stability
     from waterrunner.paper.water import reproduce_water
 
-__all__ = ["reproduce_ground", "reproduce_water"]
+__all__ = ["reproduce_all", "reproduce_ground", "reproduce_stability", "reproduce_water"]
 
 _ENTRY_POINTS = {
+    "reproduce_all": "waterrunner.paper.report",
     "reproduce_ground": "waterrunner.paper.ground",
+    "reproduce_stability": "waterrunner.paper.stability",
     "reproduce_water": "waterrunner.paper.water",
 }
 
