@@ -9,6 +9,7 @@ __all__ = [
     "ACTION_DIM",
     "ACTION_NAMES",
     "Batch",
+    "FLOQUET_DEFAULT_DT",
     "FREQ_MAX_HZ",
     "FREQ_MIN_HZ",
     "LOOKAHEAD_CLIP_M",
@@ -21,17 +22,22 @@ __all__ = [
     "default_env_config",
     "default_params",
     "distance_per_step_grid",
+    "floquet_oscillator",
+    "floquet_planar",
     "footpad_cost",
     "leg_kinematics",
     "lift_reduction_percent",
     "min_running_frequency",
     "peak_pressures",
+    "planar_paper_state",
     "planar_simulate",
     "projected_length_ratio",
+    "stability_map",
 ]
 
 __version__: str
 PLANAR_DEFAULT_DT: float
+FLOQUET_DEFAULT_DT: float
 OBS_DIM: int
 ACTION_DIM: int
 OBS_NAMES: tuple[str, ...]
@@ -87,6 +93,48 @@ def footpad_cost(
 def min_running_frequency(
     params: dict[str, float], lo_hz: float, hi_hz: float, tol_hz: float, duration_s: float
 ) -> float | None: ...
+def floquet_planar(
+    params: dict[str, float],
+    friction: str,
+    freq_hz: float,
+    dt_s: float,
+    crank_phase0: float,
+    method: str,
+    coords: str,
+    samples: str,
+    options: dict[str, float],
+) -> dict[str, Any]: ...
+def floquet_oscillator(
+    damping: float,
+    stiffness: float,
+    cubic: float,
+    force: float,
+    freq_hz: float,
+    steps_per_period: int,
+    z0: tuple[float, float] | list[float],
+    method: str,
+    coords: str,
+    samples: str,
+    options: dict[str, float],
+) -> dict[str, Any]: ...
+def stability_map(
+    params: dict[str, float],
+    friction: str,
+    ei: list[float],
+    k_d: list[float],
+    freq_hz: list[float],
+    dt_s: float,
+    method: str,
+    coords: str,
+    samples: str,
+    options: dict[str, float],
+) -> dict[str, Any]: ...
+def planar_paper_state(
+    params: dict[str, float],
+    freq_hz: float,
+    state: npt.NDArray[np.float64],
+    crank_angle: npt.NDArray[np.float64],
+) -> npt.NDArray[np.float64]: ...
 
 @final
 class Batch:
