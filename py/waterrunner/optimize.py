@@ -36,10 +36,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from waterrunner import _core
+from waterrunner._validate import number as _number
+from waterrunner._validate import numbers as _numbers
 from waterrunner.errors import InvalidParameterError
 from waterrunner.paper._common import PAPER_GROUND_PARAMS
 from waterrunner.planar import FRICTION_MODES
-from waterrunner.water import PRESSURE_EI, WATER_DURATION_S, _number, _numbers, _params
+from waterrunner.water import PRESSURE_EI, WATER_DURATION_S, _params
 
 __all__ = [
     "GROUND_DURATION_S",

@@ -13,11 +13,11 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from numbers import Real
 
 import numpy as np
 
 from waterrunner import _core
+from waterrunner._validate import number as _number
 from waterrunner.errors import InvalidParameterError
 
 __all__ = ["FRICTION_MODES", "PlanarResult", "Terrain", "simulate", "terrain_segments"]
@@ -113,20 +113,6 @@ class PlanarResult:
         p = self.params
         mass = p["robot_mass"] + 4 * p["gamma"] * p["pad_mass"]
         return self.mean_lift / (mass * p["gravity"])
-
-
-def _number(
-    name: str, value: object, *, minimum: float | None = None, strict: bool = False
-) -> float:
-    if isinstance(value, bool) or not isinstance(value, Real):
-        raise InvalidParameterError(f"{name} must be a real number, got {value!r}")
-    v = float(value)
-    if not math.isfinite(v):
-        raise InvalidParameterError(f"{name} must be finite, got {v}")
-    if minimum is not None and (v <= minimum if strict else v < minimum):
-        op = ">" if strict else ">="
-        raise InvalidParameterError(f"{name} must be {op} {minimum}, got {v}")
-    return v
 
 
 Terrain = str | Sequence[tuple[str, float]]

@@ -41,8 +41,9 @@ from typing import Any
 import numpy as np
 
 from waterrunner import _core
+from waterrunner._validate import number as _number
 from waterrunner.errors import InvalidParameterError
-from waterrunner.planar import FRICTION_MODES, PlanarResult, _number
+from waterrunner.planar import FRICTION_MODES, PlanarResult
 
 __all__ = [
     "CLASSIFICATIONS",
