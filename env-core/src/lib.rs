@@ -40,6 +40,7 @@ pub mod parallel;
 pub mod params;
 pub mod planar;
 pub mod poincare;
+pub mod render;
 pub mod rng;
 pub mod spatial;
 pub mod stability;

@@ -201,6 +201,49 @@ impl OdeSystem<STATE_LEN> for Stage<'_> {
     }
 }
 
+/// What part of the robot a force of [`SpatialModel::applied_forces`] acts on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ForceSite {
+    /// Leg `i` (FL, FR, HL, HR): its pad and foot joint.
+    Leg(usize),
+    /// The tail pad.
+    Tail,
+    /// The body box (corner contacts, or buoyancy and drag at the COM).
+    Body,
+}
+
+/// One force on the robot at one point, as the equations of motion apply it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AppliedForce {
+    /// Where it acts.
+    pub site: ForceSite,
+    /// The surface it comes from.
+    pub surface: Surface,
+    /// Point of application, world (m).
+    pub point: Vec3,
+    /// Force, world (N).
+    pub force: Vec3,
+}
+
+/// Receives each force of an evaluation: nothing while stepping (`()`, compiled away), a list
+/// for [`SpatialModel::applied_forces`].
+trait ForceSink {
+    fn push(&mut self, site: ForceSite, surface: Surface, point: Vec3, force: Vec3);
+}
+
+impl ForceSink for () {
+    #[inline(always)]
+    fn push(&mut self, _: ForceSite, _: Surface, _: Vec3, _: Vec3) {}
+}
+
+impl ForceSink for Vec<AppliedForce> {
+    fn push(&mut self, site: ForceSite, surface: Surface, point: Vec3, force: Vec3) {
+        if force != Vec3::zeros() {
+            self.push(AppliedForce { site, surface, point, force });
+        }
+    }
+}
+
 /// A point on the body: world position and velocity from its body-frame position and
 /// body-frame velocity relative to the body.
 #[inline]
@@ -233,7 +276,13 @@ impl Stage<'_> {
         Vec3::new(fx, fy, f_n)
     }
 
+    #[inline]
     fn eval(&self, t: Real, x: &[Real; STATE_LEN]) -> Eval {
+        self.eval_with(t, x, &mut ())
+    }
+
+    /// The derivative at (`t`, `x`), handing every force to `sink`.
+    fn eval_with<S: ForceSink>(&self, t: Real, x: &[Real; STATE_LEN], sink: &mut S) -> Eval {
         let m = self.model;
         let par = &m.params;
         let pad = &m.pad;
@@ -249,10 +298,12 @@ impl Stage<'_> {
         let mut out = Eval::default();
         let mut force = Vec3::zeros(); // world
         let mut torque = Vec3::zeros(); // body, about the COM
-        let apply = |f_w: Vec3, r_b: Vec3, force: &mut Vec3, torque: &mut Vec3| {
-            *force += f_w;
-            *torque += r_b.cross(&(rot_t * f_w));
-        };
+        let mut apply =
+            |at: (ForceSite, Surface), f_w: Vec3, r_b: Vec3, force: &mut Vec3, torque: &mut Vec3| {
+                *force += f_w;
+                *torque += r_b.cross(&(rot_t * f_w));
+                sink.push(at.0, at.1, pos + rot * r_b, f_w);
+            };
 
         for leg in 0..LEGS {
             let (psi, dpsi) = self.cranks[leg].at(tau);
@@ -289,7 +340,7 @@ impl Stage<'_> {
                         if f_w.z > 0.0 {
                             out.report.contact[leg] = true;
                         }
-                        apply(f_w, r_b, &mut force, &mut torque);
+                        apply((ForceSite::Leg(leg), surface), f_w, r_b, &mut force, &mut torque);
                         let f_b = rot_t * f_w;
                         let f2 = Vec2::new(f_b.x, f_b.z);
                         crank_torque += f2.dot(&j2);
@@ -328,7 +379,7 @@ impl Stage<'_> {
                         let push = water.sample_push(depth, v_w.dot(&n_w), v_w.z, area, open);
                         let f_w = n_w * push;
                         out.report.lift += f_w.z;
-                        apply(f_w, r_b, &mut force, &mut torque);
+                        apply((ForceSite::Leg(leg), surface), f_w, r_b, &mut force, &mut torque);
                         let f_b = rot_t * f_w;
                         let f2 = Vec2::new(f_b.x, f_b.z);
                         crank_torque += f2.dot(&jj);
@@ -345,7 +396,7 @@ impl Stage<'_> {
                         let n_w = rot * body_of(n1, 0.0);
                         let f_w = n_w * water.slap_push(v_w.dot(&n_w));
                         out.report.lift += f_w.z;
-                        apply(f_w, r_b, &mut force, &mut torque);
+                        apply((ForceSite::Leg(leg), surface), f_w, r_b, &mut force, &mut torque);
                         let f_b = rot_t * f_w;
                         let f2 = Vec2::new(f_b.x, f_b.z);
                         crank_torque += f2.dot(&(jac.q.1 + j1 * centre));
@@ -374,7 +425,7 @@ impl Stage<'_> {
             match self.terrain.surface_at(p_w.x) {
                 Surface::Ground => {
                     let f_w = self.ground_force(p_w, v_w, par.contact_a);
-                    apply(f_w, r_b, &mut force, &mut torque);
+                    apply((ForceSite::Tail, Surface::Ground), f_w, r_b, &mut force, &mut torque);
                 }
                 Surface::Water => {
                     let depth = -p_w.z;
@@ -383,7 +434,7 @@ impl Stage<'_> {
                         let push = m.water.sample_push(depth, v_w.z, v_w.z, m.tail_area, true);
                         let f_w = Vec3::new(0.0, 0.0, push);
                         out.report.lift += push;
-                        apply(f_w, r_b, &mut force, &mut torque);
+                        apply((ForceSite::Tail, Surface::Water), f_w, r_b, &mut force, &mut torque);
                     }
                 }
             }
@@ -394,13 +445,14 @@ impl Stage<'_> {
                 let (p_w, v_w) = world_point(pos, vel, &rot, omega, r_b, Vec3::zeros());
                 if p_w.z < 0.0 && self.terrain.surface_at(p_w.x) == Surface::Ground {
                     let f_w = self.ground_force(p_w, v_w, par.contact_a);
-                    apply(f_w, r_b, &mut force, &mut torque);
+                    apply((ForceSite::Body, Surface::Ground), f_w, r_b, &mut force, &mut torque);
                 }
             }
         }
         if self.terrain.surface_at(pos.x) == Surface::Water {
             let (f, depth) = m.water.body_force(pos.z, Vec2::new(vel.x, vel.z));
             force += Vec3::new(f.x, 0.0, f.y);
+            sink.push(ForceSite::Body, Surface::Water, pos, Vec3::new(f.x, 0.0, f.y));
             out.report.body_depth = depth;
         }
 
@@ -587,6 +639,18 @@ impl SpatialModel {
         state.ref_phase += w * dt;
         state.t += dt;
         Ok(ev.report)
+    }
+
+    /// Every force on the robot at `state` on `terrain`, at its world point, without stepping:
+    /// the equations of motion evaluated once at the state as it is (cranks at their current
+    /// angle and speed, cavities as stored). Zero forces are left out. For rendering and
+    /// inspection; [`SpatialModel::step`] does not call it.
+    pub fn applied_forces(&self, terrain: &Terrain, state: &SpatialState) -> Vec<AppliedForce> {
+        let stage =
+            Stage { model: self, terrain, cranks: state.cranks, t0: state.t, cavities: state.cavities };
+        let mut forces = Vec::new();
+        stage.eval_with(state.t, &state.x, &mut forces);
+        forces
     }
 
     /// Linear momentum (kg m/s) and angular momentum about the COM in the world frame
