@@ -245,6 +245,18 @@ impl PyBatch {
         })
     }
 
+    /// Robot `index`'s render state, computed now from its current state (a pure query): a dict
+    /// of fresh NumPy arrays, world frame (see `waterrunner.viz`).
+    fn render_state<'py>(&self, py: Python<'py>, index: i64) -> PyResult<Bound<'py, PyDict>> {
+        let state = crate::render::robot(&self.batch, index)?.render_state().map_err(to_py)?;
+        crate::render::to_dict(py, &state)
+    }
+
+    /// Robot `index`'s track: a list of `(surface, start_m, end_m)`.
+    fn track<'py>(&self, py: Python<'py>, index: i64) -> PyResult<Bound<'py, pyo3::types::PyList>> {
+        crate::render::track(py, crate::render::robot(&self.batch, index)?)
+    }
+
     /// A copy with the same state (robots, random streams, pool).
     fn __copy__(&self) -> Self {
         Self { batch: self.batch.clone(), pool: self.pool.clone(), info: self.info.clone() }

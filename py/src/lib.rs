@@ -7,6 +7,7 @@ mod config;
 mod constants;
 mod errors;
 mod planar;
+mod render;
 mod stability;
 mod water;
 
