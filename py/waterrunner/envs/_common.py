@@ -154,7 +154,9 @@ def single_info(info: Mapping[str, np.ndarray]) -> dict[str, Any]:
     return {k: info[k][0].item() for k in INFO_KEYS}
 
 
-def check_render_mode(render_mode: object) -> None:
-    """No rendering (yet): only ``None`` is accepted."""
-    if render_mode is not None:
-        raise InvalidParameterError(f"render_mode: no render modes yet, got {render_mode!r}")
+def check_render_mode(render_mode: object, modes: Sequence[str] = ()) -> None:
+    """``None`` or one of ``modes``."""
+    if render_mode is not None and render_mode not in modes:
+        raise InvalidParameterError(
+            f"render_mode: expected None or one of {list(modes)}, got {render_mode!r}"
+        )

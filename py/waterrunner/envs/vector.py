@@ -287,6 +287,14 @@ class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             infos = self._infos(batch.info())
         return obs, rewards, terminated, truncated, infos
 
+    def render_state(self, index: int) -> dict[str, Any]:
+        """Env ``index``'s render state now (see ``WaterRunnerEnv.render_state``)."""
+        return self._live().render_state(index)
+
+    def track(self, index: int) -> list[tuple[str, float, float]]:
+        """Env ``index``'s track: ``(surface, start_m, end_m)`` segments."""
+        return self._live().track(index)
+
     def close_extras(self, **kwargs: Any) -> None:
         """Release the native batch."""
         self._batch = None

@@ -14,6 +14,7 @@ from gymnasium.utils import EzPickle
 from waterrunner import _core
 from waterrunner.envs import _common
 from waterrunner.errors import InvalidParameterError
+from waterrunner.viz.side_view import SideView
 
 __all__ = ["WaterRunnerEnv"]
 
@@ -177,7 +178,7 @@ class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
     | `reset_clearance` | **float**                     | `0.0`                                                                     | height of the lowest point above the surface at reset (m) |
     | `params`          | **dict**                      | `{}`                                                                      | overrides of any robot parameter by name (Table I and MODEL.md values; `waterrunner.default_params()` lists them) |
     | `options`         | **dict**                      | `{"locked": False, "tail": True, "body_contact": True}`                   | model switches: planar degrees of freedom only, passive tail, body-box contact |
-    | `render_mode`     | **None**                      | `None`                                                                    | no rendering yet |
+    | `render_mode`     | **None \| str**               | `None`                                                                    | `"rgb_array"`: `render()` returns a side view (x–z) following the robot, a 480 × 640 × 3 uint8 frame drawn without a display (`waterrunner.viz.SideView`) |
 
     Pickling re-creates the env from these arguments (`EzPickle`: a fresh env, to be reset);
     `copy.deepcopy` copies its live state.
@@ -187,7 +188,7 @@ class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
       actions; 45-entry observation; four-term reward.
     """
 
-    metadata = {"render_modes": [], "render_fps": 20}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
 
     def __init__(
         self,
@@ -220,8 +221,9 @@ class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
             "options": options,
         }
         EzPickle.__init__(self, **kwargs, render_mode=render_mode)
-        _common.check_render_mode(render_mode)
+        _common.check_render_mode(render_mode, self.metadata["render_modes"])
         self.render_mode = render_mode
+        self._view: SideView | None = None
         self._batch: _core.Batch | None = _core.Batch(1, _common.config_dict(kwargs))
         self.config: dict[str, Any] = self._batch.config()
         """The full configuration in use (every default filled in)."""
@@ -269,6 +271,25 @@ class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
         batch.step(a, obs, reward, terminated, truncated)
         info = _common.single_info(batch.info())
         return obs[0], float(reward[0]), bool(terminated[0]), False, info
+
+    def render(self) -> np.ndarray | None:  # type: ignore[override]
+        """``render_mode="rgb_array"``: the side view of the robot now (H × W × 3 uint8);
+        ``None`` without a render mode."""
+        if self.render_mode is None:
+            return None
+        if self._view is None:
+            self._view = SideView()
+        return self._view.render(self.render_state(), self.track())
+
+    def render_state(self) -> dict[str, Any]:
+        """The robot's render state now (``waterrunner.viz``): body pose and box, linkage
+        points, deflected pads, tail, forces at their points, cavities; world frame, fresh
+        arrays. A pure query: it does not change the episode."""
+        return self._live().render_state(0)
+
+    def track(self) -> list[tuple[str, float, float]]:
+        """This episode's track: ``(surface, start_m, end_m)`` segments."""
+        return self._live().track(0)
 
     def close(self) -> None:
         """Release the native robot (idempotent)."""
