@@ -1,0 +1,106 @@
+"""Policies to record: a fixed gait (``"trot@9"``: the gait's phase offsets at a frequency) or
+a stable-baselines3 model file. A policy maps an observation (or a batch of them) to an action
+of ``WaterRunner-v0``."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from waterrunner import _core
+from waterrunner.errors import InvalidParameterError
+
+__all__ = ["GAITS", "FixedGait", "load_policy", "load_sb3_model"]
+
+#: Phase offsets (rad) of FR, HL, HR relative to FL for each named gait (env-core's
+#: ``Command::trot`` etc.).
+GAITS: dict[str, tuple[float, float, float]] = {
+    "trot": (math.pi, math.pi, 0.0),
+    "pace": (math.pi, 0.0, math.pi),
+    "bound": (0.0, math.pi, math.pi),
+    "pronk": (0.0, 0.0, 0.0),
+}
+
+
+@dataclass(frozen=True)
+class FixedGait:
+    """The same gait command at every step: ``gait`` (a key of :data:`GAITS`) at ``freq_hz``
+    (in ``[FREQ_MIN_HZ, FREQ_MAX_HZ]``)."""
+
+    gait: str
+    freq_hz: float
+
+    def __post_init__(self) -> None:
+        if self.gait not in GAITS:
+            raise InvalidParameterError(f"gait: expected one of {sorted(GAITS)}, got {self.gait!r}")
+        lo, hi = _core.FREQ_MIN_HZ, _core.FREQ_MAX_HZ
+        if not (math.isfinite(self.freq_hz) and lo <= self.freq_hz <= hi):
+            raise InvalidParameterError(
+                f"gait frequency must be in [{lo:g}, {hi:g}] Hz, got {self.freq_hz!r}"
+            )
+
+    @classmethod
+    def parse(cls, text: str) -> FixedGait:
+        """``"trot@9"`` → ``FixedGait("trot", 9.0)``."""
+        name, sep, freq = text.partition("@")
+        if not sep:
+            raise InvalidParameterError(f"expected GAIT@HZ (e.g. trot@9), got {text!r}")
+        try:
+            hz = float(freq)
+        except ValueError:
+            raise InvalidParameterError(f"gait frequency: invalid number {freq!r}") from None
+        return cls(name.strip().lower(), hz)
+
+    @property
+    def action(self) -> np.ndarray:
+        """The action (float32, 4): frequency and offsets mapped to [-1, 1] as the env's
+        Action Space table says (offsets of π map to 1)."""
+        lo, hi = _core.FREQ_MIN_HZ, _core.FREQ_MAX_HZ
+        a0 = 2.0 * (self.freq_hz - lo) / (hi - lo) - 1.0
+        return np.array([a0, *(o / math.pi for o in GAITS[self.gait])], dtype=np.float32)
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        obs = np.asarray(obs)
+        if obs.ndim == 2:
+            return np.tile(self.action, (obs.shape[0], 1))
+        return self.action.copy()
+
+    def __str__(self) -> str:
+        return f"{self.gait}@{self.freq_hz:g}"
+
+
+def load_sb3_model(path: str | Path) -> Any:
+    """A stable-baselines3 model from its ``.zip``, trying PPO, SAC, TD3, A2C and DDPG (needs
+    the ``rl`` extra)."""
+    from stable_baselines3 import A2C, DDPG, PPO, SAC, TD3
+
+    path = Path(path)
+    if not path.is_file():
+        raise InvalidParameterError(f"policy: no such model file {str(path)!r}")
+    errors = []
+    for algo in (PPO, SAC, TD3, A2C, DDPG):
+        try:
+            return algo.load(path, device="cpu")
+        except Exception as err:  # noqa: BLE001 - try the next algorithm
+            errors.append(f"{algo.__name__}: {type(err).__name__}")
+    raise InvalidParameterError(f"policy: {str(path)!r} is no SB3 model of {', '.join(errors)}")
+
+
+def load_policy(spec: str) -> tuple[Callable[[np.ndarray], np.ndarray], FixedGait | None]:
+    """``GAIT@HZ`` or a path to an SB3 ``.zip`` → (policy, the fixed gait or None). The model
+    acts deterministically."""
+    if "@" in spec and not Path(spec).exists():
+        gait = FixedGait.parse(spec)
+        return gait, gait
+    model = load_sb3_model(spec)
+
+    def act(obs: np.ndarray) -> np.ndarray:
+        action, _ = model.predict(obs, deterministic=True)
+        return np.asarray(action, dtype=np.float32)
+
+    return act, None

@@ -1,0 +1,101 @@
+"""A Gymnasium wrapper that records every n-th episode of a ``WaterRunner-v0`` env to Rerun,
+e.g. around the evaluation env of a training run::
+
+    env = RecordEpisodes(gym.make("WaterRunner-v0", terrain="water"), "runs/eval", every=10)
+    # stable_baselines3.common.callbacks.EvalCallback(env, ...) records episodes 0, 10, 20, ...
+
+Each recorded episode is its own Rerun recording (its own recording id): a file
+``{directory}/{name_prefix}-{episode:04d}.rrd`` and/or a stream to a running viewer
+(``connect``). Recording only reads the env: the episodes are the same as without the wrapper.
+Needs the ``viz`` extra.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, SupportsFloat
+
+import gymnasium
+import numpy as np
+
+from waterrunner.viz.recording import EpisodeRecorder, open_stream
+
+__all__ = ["RecordEpisodes"]
+
+
+class RecordEpisodes(gymnasium.Wrapper[np.ndarray, np.ndarray, np.ndarray, np.ndarray]):
+    """Record the episodes of ``env`` (a single ``WaterRunner-v0`` env, wrapped or not) that
+    ``episode_trigger(episode_index)`` picks — by default every ``every``-th, starting with the
+    first — into ``directory`` and/or a viewer at the gRPC url ``connect``.
+
+    ``flush_every`` (rows) sends a live viewer what is buffered that often (default: 20 when
+    connected, else once per episode). :attr:`recorded` lists the files written.
+    """
+
+    def __init__(
+        self,
+        env: gymnasium.Env,
+        directory: str | Path | None = None,
+        *,
+        every: int = 1,
+        episode_trigger: Callable[[int], bool] | None = None,
+        connect: str | None = None,
+        name_prefix: str = "episode",
+        flush_every: int | None = None,
+    ) -> None:
+        super().__init__(env)
+        if directory is None and connect is None:
+            raise ValueError("RecordEpisodes needs a directory, a viewer to connect to, or both")
+        if every < 1:
+            raise ValueError(f"every must be >= 1, got {every}")
+        self.directory = None if directory is None else Path(directory)
+        self.episode_trigger = episode_trigger or (lambda episode: episode % every == 0)
+        self.connect = connect
+        self.name_prefix = name_prefix
+        self.flush_every = flush_every if flush_every is not None else (20 if connect else None)
+        self.episode = -1
+        self.recorded: list[Path] = []
+        self._recorder: EpisodeRecorder | None = None
+        self._step = 0
+
+    def _finish(self) -> None:
+        if self._recorder is not None:
+            self._recorder.close()
+            self._recorder.stream.disconnect()
+            self._recorder = None
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        self._finish()
+        obs, info = self.env.reset(seed=seed, options=options)
+        self.episode += 1
+        self._step = 0
+        if self.episode_trigger(self.episode):
+            name = f"{self.name_prefix}-{self.episode:04d}"
+            path = None if self.directory is None else self.directory / f"{name}.rrd"
+            stream = open_stream(path, connect=self.connect, name=name)
+            core = self.env.unwrapped
+            self._recorder = EpisodeRecorder(stream, core.track(), flush_every=self.flush_every)
+            self._recorder.add(0, core.render_state(), obs, 0.0, info)
+            if path is not None:
+                self.recorded.append(path)
+        return obs, info
+
+    def step(
+        self, action: np.ndarray
+    ) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self._step += 1
+        if self._recorder is not None:
+            self._recorder.add(
+                self._step, self.env.unwrapped.render_state(), obs, float(reward), info
+            )
+            if terminated or truncated:
+                self._finish()
+        return obs, reward, terminated, truncated, info
+
+    def close(self) -> None:
+        self._finish()
+        super().close()
