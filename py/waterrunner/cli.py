@@ -15,6 +15,8 @@ Subcommands::
                             [--water-duration S] [--friction MODE] [--quiet] [--json]
     waterrunner stability ..., stability-map ..., paper stability ..., paper --out DIR
         (see waterrunner.stability_cli)
+    waterrunner record --policy GAIT@HZ|MODEL.zip [--terrain KIND] [--out FILE.rrd] [--spawn]
+                       [--connect [URL]] [--max-steps N] ... (see waterrunner.record_cli)
 
 ``paper`` is a group: each paper reproduction (``ground``, ``water``, ``stability``) is one
 subcommand registered in :data:`PAPER_COMMANDS`. Every subcommand that prints results takes
@@ -44,7 +46,7 @@ from typing import Any
 
 import numpy as np
 
-from waterrunner import _core, stability_cli, water
+from waterrunner import _core, record_cli, stability_cli, water
 from waterrunner.errors import InvalidParameterError, WaterrunnerError
 from waterrunner.planar import FRICTION_MODES, PlanarResult, simulate
 
@@ -617,6 +619,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(handler=_cmd_simulate)
 
     stability_cli.add_subparsers(sub)
+    record_cli.add_subparsers(sub)
 
     p = sub.add_parser(
         "water",

@@ -1,0 +1,153 @@
+"""The ``waterrunner record`` command: one episode of ``WaterRunner-v0`` recorded with Rerun.
+
+::
+
+    waterrunner record --policy trot@9|pace@7|bound@8|pronk@6|MODEL.zip [--terrain mixed]
+                       [--out episode.rrd] [--spawn] [--connect [URL]] [--max-steps N]
+                       [--control-dt S] [--seed S] [--param NAME=VALUE ...] [--json]
+
+The policy is a fixed gait (``GAIT@HZ``: the gait's phase offsets at that frequency, the cranks
+already turning at it at the reset) or a stable-baselines3 model file (deterministic actions;
+the env uses its default configuration unless told otherwise, so give the flags it was trained
+with). The recording goes to ``--out`` (``.rrd``), a viewer spawned here (``--spawn``, needs a
+display) and/or a running viewer (``--connect``, default ``rerun+http://127.0.0.1:9876/proxy``);
+at least one. A fixed gait is recorded at ``--control-dt`` 0.01 s by default — the gait is
+held, so the episode is the one at any control step, seen five times as often as at the env's
+0.05 s; a model runs at the env's own control step. The episode ends as the env ends it, or is
+truncated after ``--max-steps`` control steps (default: 20 s).
+
+Hook for ``waterrunner.cli.build_parser``: :func:`add_subparsers`. Rerun (the ``viz`` extra) is
+imported only by the handler.
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+__all__ = ["DEFAULT_URL", "add_subparsers"]
+
+#: Where ``--connect`` without a URL streams to (the viewer's default gRPC proxy).
+DEFAULT_URL = "rerun+http://127.0.0.1:9876/proxy"
+
+#: Control step of a fixed gait's recording (s), unless ``--control-dt`` says otherwise.
+FIXED_GAIT_CONTROL_DT = 0.01
+
+#: Simulated time after which an episode is truncated unless ``--max-steps`` is given (s).
+DEFAULT_DURATION_S = 20.0
+
+
+def add_subparsers(sub: Any) -> None:
+    """Add ``record`` to the top-level subparsers."""
+    from waterrunner.cli import _finite_float, _param_assignment, _positive_int
+
+    p = sub.add_parser(
+        "record",
+        help="record an episode of WaterRunner-v0 with Rerun (.rrd or a live viewer)",
+        description="Run one episode of WaterRunner-v0 under a fixed gait or an SB3 model and "
+        "record it with Rerun: terrain, body, legs, pads, tail, forces, the COM trail and "
+        "time series, to an .rrd file and/or a live viewer.",
+    )
+    p.add_argument(
+        "--policy",
+        required=True,
+        metavar="GAIT@HZ|MODEL.zip",
+        help="trot@9, pace@7, bound@8, pronk@6 (any frequency in 1-12 Hz) or an SB3 model file",
+    )
+    p.add_argument("--terrain", choices=("ground", "water", "mixed"), default="mixed")
+    p.add_argument("--out", metavar="FILE.rrd", help="write the recording to this file")
+    p.add_argument("--spawn", action="store_true", help="spawn a Rerun viewer and stream to it")
+    p.add_argument(
+        "--connect",
+        nargs="?",
+        const=DEFAULT_URL,
+        metavar="URL",
+        help=f"stream to a running viewer (default URL: {DEFAULT_URL})",
+    )
+    p.add_argument(
+        "--max-steps",
+        type=_positive_int,
+        metavar="N",
+        help=f"truncate after N control steps (default: {DEFAULT_DURATION_S:g} s)",
+    )
+    p.add_argument(
+        "--control-dt",
+        type=_finite_float,
+        metavar="S",
+        help=f"control step, s (default: {FIXED_GAIT_CONTROL_DT} for a fixed gait, else the env's)",
+    )
+    p.add_argument("--seed", type=int, default=0, help="reset seed (default: 0)")
+    p.add_argument(
+        "--param",
+        type=_param_assignment,
+        action="append",
+        metavar="NAME=VALUE",
+        help="override a robot parameter (repeatable; see `waterrunner params`)",
+    )
+    p.add_argument("--json", action="store_true", help="print the episode's summary as JSON")
+    p.set_defaults(handler=_cmd_record)
+
+
+def _cmd_record(args: argparse.Namespace) -> int:
+    from waterrunner.cli import _print_json, _print_table, _UsageError
+
+    if args.out is None and not args.spawn and args.connect is None:
+        raise _UsageError(args.prog, "give --out FILE, --spawn or --connect (or several)")
+    try:
+        from gymnasium.wrappers import TimeLimit
+
+        from waterrunner.envs import WaterRunnerEnv
+        from waterrunner.viz.policies import load_policy
+        from waterrunner.viz.recording import open_stream, record_episode
+    except ImportError as err:  # the viz extra is missing
+        message = f"needs the viz extra (pip install 'waterrunner[viz]'): {err}"
+        raise _UsageError(args.prog, message) from None
+    policy, gait = load_policy(args.policy)
+    config: dict[str, Any] = {"terrain": args.terrain, "params": dict(args.param or [])}
+    if gait is not None:
+        config["initial_freq_hz"] = gait.freq_hz
+        config["control_dt"] = FIXED_GAIT_CONTROL_DT
+    if args.control_dt is not None:
+        config["control_dt"] = args.control_dt
+    env = WaterRunnerEnv(**config)
+    max_steps = args.max_steps or max(1, round(DEFAULT_DURATION_S / env.dt))
+    name = f"{args.policy} on {args.terrain}"
+    stream = open_stream(args.out, spawn=args.spawn, connect=args.connect, name=name)
+    try:
+        live = args.spawn or args.connect is not None
+        summary = record_episode(
+            TimeLimit(env, max_steps),
+            policy,
+            stream,
+            seed=args.seed,
+            flush_every=20 if live else None,
+        )
+    finally:
+        stream.disconnect()
+        env.close()
+    result = {
+        "policy": args.policy,
+        "terrain": args.terrain,
+        "seed": args.seed,
+        "control_dt": env.config["control_dt"],
+        "out": args.out,
+        **summary.__dict__,
+    }
+    if args.json:
+        _print_json(result)
+        return 0
+    rows = [
+        ("steps", f"{summary.steps} ({summary.sim_time:.2f} s at {result['control_dt']:g} s)"),
+        ("end", summary.end),
+        ("distance", f"{summary.distance:.3f} m"),
+        ("total reward", f"{summary.total_reward:.4g}"),
+        (
+            "recording",
+            ", ".join(
+                w for w in (args.out, "spawned viewer" if args.spawn else None, args.connect) if w
+            ),
+        ),
+    ]
+    print(f"recorded {name} (seed {args.seed})")
+    _print_table(rows, ("episode", "value"))
+    return 0
