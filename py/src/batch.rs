@@ -252,6 +252,13 @@ impl PyBatch {
         crate::render::to_dict(py, &state)
     }
 
+    /// Robot `index`'s render state without the raw force list, flattened into one float64
+    /// array laid out by `RENDER_FIELDS` (what a recorder stacks, one row per step).
+    fn render_record<'py>(&self, py: Python<'py>, index: i64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let state = crate::render::robot(&self.batch, index)?.render_state().map_err(to_py)?;
+        Ok(PyArray1::from_vec(py, crate::render::record(&state)))
+    }
+
     /// Robot `index`'s track: a list of `(surface, start_m, end_m)`.
     fn track<'py>(&self, py: Python<'py>, index: i64) -> PyResult<Bound<'py, pyo3::types::PyList>> {
         crate::render::track(py, crate::render::robot(&self.batch, index)?)

@@ -31,6 +31,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<batch::PyBatch>()?;
     m.add_function(wrap_pyfunction!(config::default_env_config, m)?)?;
     constants::add(m)?;
+    render::add(m)?;
     m.add("PLANAR_DEFAULT_DT", env_core::planar::PlanarConfig::DEFAULT_DT_S)?;
     m.add("FLOQUET_DEFAULT_DT", env_core::stability::FLOQUET_DT_S)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

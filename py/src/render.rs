@@ -5,13 +5,13 @@
 use crate::errors::to_py;
 use env_core::batch::Batch;
 use env_core::math::Vec3;
-use env_core::render::RenderState;
+use env_core::render::{LegRender, RenderState};
 use env_core::spatial::{ForceSite, LEGS};
 use env_core::terrain::Surface;
 use env_core::ModelError;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyDict, PyList, PyTuple};
 
 /// Sites of the per-site force resultants, in row order: the legs FL, FR, HL, HR, tail, body.
 const SITES: [ForceSite; LEGS + 2] = [
@@ -48,6 +48,30 @@ pub fn robot(batch: &Batch, index: i64) -> PyResult<&env_core::env::RobotState> 
             reason: format!("must be in [0, {n})"),
         })
     })
+}
+
+/// Per site (FL, FR, HL, HR, tail, body) the resultant of the forces from `surface` and its
+/// point; zero force at the site's reference point (foot joint, tail pad, COM) where none.
+fn site_rows(r: &RenderState, surface: Surface) -> Vec<(Vec3, Vec3)> {
+    let reference = |site: ForceSite| match site {
+        ForceSite::Leg(i) => r.legs[i].foot,
+        ForceSite::Tail => r.tail[1],
+        ForceSite::Body => r.position,
+    };
+    SITES.iter().map(|&s| r.resultant(s, surface).unwrap_or((reference(s), Vec3::zeros()))).collect()
+}
+
+/// Add `RENDER_FIELDS`: name → `(start, stop, shape)` in `Batch.render_record`'s vector.
+pub fn add(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    let fields = PyDict::new(py);
+    let mut start = 0;
+    for (name, shape) in RECORD_FIELDS {
+        let len: usize = shape.iter().product();
+        fields.set_item(name, (start, start + len, PyTuple::new(py, shape.iter())?))?;
+        start += len;
+    }
+    m.add("RENDER_FIELDS", fields)
 }
 
 /// `points` (rows of 3) as a float64 array of shape `shape`.
@@ -94,19 +118,77 @@ pub fn to_dict<'py>(py: Python<'py>, r: &RenderState) -> PyResult<Bound<'py, PyD
     d.set_item("force_site", PyArray1::from_vec(py, sites))?;
     let kinds: Vec<u8> = r.forces.iter().map(|f| surface_code(f.surface)).collect();
     d.set_item("force_surface", PyArray1::from_vec(py, kinds))?;
-    // Per-site resultants: zero force at the site's reference point where there is none.
-    let reference = |site: ForceSite| match site {
-        ForceSite::Leg(i) => legs[i].foot,
-        ForceSite::Tail => r.tail[1],
-        ForceSite::Body => r.position,
-    };
     for (surface, name) in [(Surface::Ground, "contact"), (Surface::Water, "water")] {
-        let rows: Vec<(Vec3, Vec3)> =
-            SITES.iter().map(|&s| r.resultant(s, surface).unwrap_or((reference(s), Vec3::zeros()))).collect();
+        let rows = site_rows(r, surface);
         d.set_item(format!("{name}_point"), array(py, rows.iter().map(|p| p.0), &[SITES.len(), 3])?)?;
         d.set_item(format!("{name}_force"), array(py, rows.iter().map(|p| p.1), &[SITES.len(), 3])?)?;
     }
     Ok(d)
+}
+
+/// The fields of [`record`], in order: name and shape (a scalar has shape `[]`).
+pub const RECORD_FIELDS: [(&str, &[usize]); 22] = [
+    ("t", &[]),
+    ("position", &[3]),
+    ("quaternion", &[4]),
+    ("body_center", &[3]),
+    ("body_half_size", &[3]),
+    ("o2", &[LEGS, 3]),
+    ("a", &[LEGS, 3]),
+    ("b", &[LEGS, 3]),
+    ("o4", &[LEGS, 3]),
+    ("foot", &[LEGS, 3]),
+    ("pad", &[LEGS, 3, 3]),
+    ("pad_theta", &[LEGS]),
+    ("crank_angle", &[LEGS]),
+    ("foot_surface", &[LEGS]),
+    ("cavity", &[LEGS + 1]),
+    ("tail", &[2, 3]),
+    ("tail_radius", &[]),
+    ("pad_radius", &[]),
+    ("contact_point", &[LEGS + 2, 3]),
+    ("contact_force", &[LEGS + 2, 3]),
+    ("water_point", &[LEGS + 2, 3]),
+    ("water_force", &[LEGS + 2, 3]),
+];
+
+/// Length of [`record`].
+pub fn record_len() -> usize {
+    RECORD_FIELDS.iter().map(|(_, shape)| shape.iter().product::<usize>()).sum()
+}
+
+/// The render state's fixed-size fields (all but the raw force list) flattened into one
+/// float64 vector in the order of [`RECORD_FIELDS`] (codes as floats): what a recorder
+/// stacks, one row per step, without building a dict per step.
+pub fn record(r: &RenderState) -> Vec<f64> {
+    let mut v = Vec::with_capacity(record_len());
+    let xyz = |v: &mut Vec<f64>, p: Vec3| v.extend_from_slice(&[p.x, p.y, p.z]);
+    let legs = &r.legs;
+    v.push(r.t);
+    xyz(&mut v, r.position);
+    v.extend_from_slice(&r.quaternion);
+    xyz(&mut v, r.body_center);
+    xyz(&mut v, r.body_half_size);
+    let picks: [fn(&LegRender) -> Vec3; 5] = [|l| l.o2, |l| l.a, |l| l.b, |l| l.o4, |l| l.foot];
+    for pick in picks {
+        legs.iter().for_each(|l| xyz(&mut v, pick(l)));
+    }
+    legs.iter().flat_map(|l| l.pad).for_each(|p| xyz(&mut v, p));
+    v.extend(legs.iter().map(|l| l.theta));
+    v.extend(legs.iter().map(|l| l.crank_angle));
+    v.extend(legs.iter().map(|l| surface_code(l.surface) as f64));
+    v.extend(legs.iter().map(|l| l.cavity.code() as f64));
+    v.push(r.tail_cavity.code() as f64);
+    r.tail.iter().for_each(|&p| xyz(&mut v, p));
+    v.push(r.tail_radius);
+    v.push(r.pad_radius);
+    for surface in [Surface::Ground, Surface::Water] {
+        let rows = site_rows(r, surface);
+        rows.iter().for_each(|p| xyz(&mut v, p.0));
+        rows.iter().for_each(|p| xyz(&mut v, p.1));
+    }
+    debug_assert_eq!(v.len(), record_len());
+    v
 }
 
 /// The robot's track as a list of `(surface, start_m, end_m)` (the last end may be inf).

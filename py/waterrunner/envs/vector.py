@@ -291,6 +291,10 @@ class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         """Env ``index``'s render state now (see ``WaterRunnerEnv.render_state``)."""
         return self._live().render_state(index)
 
+    def render_record(self, index: int) -> np.ndarray:
+        """Env ``index``'s render record (see ``WaterRunnerEnv.render_record``)."""
+        return self._live().render_record(index)
+
     def track(self, index: int) -> list[tuple[str, float, float]]:
         """Env ``index``'s track: ``(surface, start_m, end_m)`` segments."""
         return self._live().track(index)

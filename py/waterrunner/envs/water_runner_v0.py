@@ -287,6 +287,11 @@ class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
         arrays. A pure query: it does not change the episode."""
         return self._live().render_state(0)
 
+    def render_record(self) -> np.ndarray:
+        """The render state without its raw force list as one float64 array, laid out by
+        ``waterrunner._core.RENDER_FIELDS`` (what a recorder stacks per step)."""
+        return self._live().render_record(0)
+
     def track(self) -> list[tuple[str, float, float]]:
         """This episode's track: ``(surface, start_m, end_m)`` segments."""
         return self._live().track(0)
