@@ -47,9 +47,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pyarrow as pa
 import rerun as rr
 import rerun.blueprint as rrb
 from gymnasium.vector import AutoresetMode
+from rerun.components import LineStrip3DBatch
 
 from waterrunner import _core
 from waterrunner.viz.side_view import rotation_matrix
@@ -96,6 +98,20 @@ TRACK_MARGIN = 1.0
 
 _OBS = dict(_core.OBS_INDEX)
 _REWARD_TERMS = ("reward_forward", "reward_energy", "reward_attitude", "reward_alive")
+#: The info entries kept per row.
+_INFO_VALUES = (*_REWARD_TERMS, "forward_speed", "power")
+#: Where time and position sit in a render record.
+_T = _core.RENDER_FIELDS["t"][0]
+_POS = _core.RENDER_FIELDS["position"][0]
+
+
+def _fields(records: np.ndarray) -> dict[str, np.ndarray]:
+    """Render records stacked ``(n, len)`` → each field as an ``(n, *shape)`` array (views)."""
+    n = records.shape[0]
+    return {
+        name: records[:, start:stop].reshape(n, *shape)
+        for name, (start, stop, shape) in _core.RENDER_FIELDS.items()
+    }
 
 
 def default_blueprint() -> rrb.Blueprint:
@@ -146,8 +162,8 @@ def open_stream(
     """A recording stream writing to ``path`` (``.rrd``), a viewer spawned here (``spawn``,
     needs a display) and/or a running viewer at the gRPC url ``connect`` (e.g.
     ``"rerun+http://127.0.0.1:9876/proxy"``), any combination. With none of them the stream
-    buffers in memory (``stream.memory_recording()``). ``blueprint`` defaults to
-    :func:`default_blueprint`."""
+    keeps the data in memory, in ``stream.memory`` (a ``rerun.MemoryRecording``).
+    ``blueprint`` defaults to :func:`default_blueprint`."""
     stream = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id)
     blueprint = default_blueprint() if blueprint is None else blueprint
     sinks: list[Any] = []
@@ -162,7 +178,7 @@ def open_stream(
     if sinks:
         stream.set_sinks(*sinks, default_blueprint=blueprint)
     else:
-        stream.memory_recording()
+        stream.memory = stream.memory_recording()  # type: ignore[attr-defined]
         stream.send_blueprint(blueprint)
     if name is not None:
         stream.send_recording_name(name)
@@ -186,6 +202,16 @@ class EpisodeSummary:
     end: str
     #: Sum of the rewards.
     total_reward: float
+
+
+def _strips(points: np.ndarray, lengths: np.ndarray) -> pa.Array:
+    """Line strips of ``lengths`` consecutive ``points`` (m, 3) as the Arrow array Rerun takes
+    (its list-of-arrays conversion is per strip in Python, a thousand times slower)."""
+    dtype = LineStrip3DBatch._ARROW_DATATYPE
+    flat = pa.array(np.ascontiguousarray(points, dtype=np.float32).reshape(-1))
+    inner = pa.FixedSizeListArray.from_arrays(flat, type=dtype.value_type)
+    offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int32)
+    return pa.ListArray.from_arrays(pa.array(offsets), inner, type=dtype)
 
 
 def _end_of(info: Mapping[str, Any], terminated: bool, truncated: bool) -> str:
@@ -221,7 +247,7 @@ class EpisodeRecorder:
         self.track = [(str(k), float(a), float(b)) for k, a, b in track]
         self.flush_every = flush_every
         self.force_scale = force_scale
-        self._rows: list[tuple[int, Mapping[str, Any], np.ndarray, float, Mapping[str, Any]]] = []
+        self._rows: list[tuple[int, np.ndarray, np.ndarray, float, list[float]]] = []
         self._trail: list[np.ndarray] = []
         self._bounds = np.zeros(4)  # x min, x max, y min, y max of the COM so far
         self._drawn: np.ndarray | None = None  # the terrain's drawn rectangle, likewise
@@ -229,29 +255,31 @@ class EpisodeRecorder:
         self._closed = False
         self.rows = 0
         self.total_reward = 0.0
-        self.last: tuple[Mapping[str, Any], Mapping[str, Any]] | None = None
+        #: Time (s) and distance (m) of the last row.
+        self.last: tuple[float, float] | None = None
 
     # ---------------------------------------------------------------- collecting
 
     def add(
         self,
         step: int,
-        state: Mapping[str, Any],
+        record: np.ndarray,
         obs: np.ndarray,
         reward: float,
         info: Mapping[str, Any],
     ) -> None:
-        """One row: the robot's render state, observation, reward and info after step ``step``
-        (0: the reset)."""
+        """One row after step ``step`` (0: the reset): the robot's render record
+        (``render_record()``, laid out by ``_core.RENDER_FIELDS``), observation, reward and
+        info."""
         if self._closed:
             raise RuntimeError("the recorder is closed")
-        obs = np.asarray(obs, dtype=np.float64)
-        self._rows.append((int(step), state, obs, float(reward), info))
+        values = [float(info[k]) for k in _INFO_VALUES]
+        self._rows.append((int(step), record, obs, float(reward), values))
         self.rows += 1
         if step > 0:
             self.total_reward += float(reward)
-        self.last = (state, info)
-        x, y = float(state["position"][0]), float(state["position"][1])
+        self.last = (float(record[_T]), float(info.get("distance", 0.0)))
+        x, y = float(record[_POS]), float(record[_POS + 1])
         b = self._bounds
         b[:] = min(b[0], x), max(b[1], x), min(b[2], y), max(b[3], y)
         if self.flush_every is not None and len(self._rows) >= self.flush_every:
@@ -295,8 +323,10 @@ class EpisodeRecorder:
             static=True,
         )
 
-    def _log_static(self, state: Mapping[str, Any]) -> None:
+    def _log_static(self, record: np.ndarray) -> None:
         """What does not move in the body frame: box, tail; and the series' names."""
+        state = _fields(record[None])
+        state = {k: v[0] for k, v in state.items()}
         rec = self.stream
         pos, rot = np.asarray(state["position"]), rotation_matrix(state["quaternion"])
         body = lambda p: (np.asarray(p) - pos) @ rot  # noqa: E731  world -> body frame
@@ -379,16 +409,16 @@ class EpisodeRecorder:
             self._log_static(rows[0][1])
             self._static_done = True
         rec = self.stream
-        steps = np.array([r[0] for r in rows], dtype=np.int64)
-        states = [r[1] for r in rows]
-        obs = np.stack([r[2] for r in rows])
-        infos = [r[4] for r in rows]
-        times = np.array([float(s["t"]) for s in states])
-        index = [rr.TimeColumn("step", sequence=steps), rr.TimeColumn("sim_time", duration=times)]
         n = len(rows)
+        steps = np.array([r[0] for r in rows], dtype=np.int64)
+        f = _fields(np.stack([r[1] for r in rows]))
+        obs = np.stack([r[2] for r in rows])
+        values = np.array([r[4] for r in rows]).reshape(n, len(_INFO_VALUES))
+        info = dict(zip(_INFO_VALUES, values.T, strict=True))
+        index = [rr.TimeColumn("step", sequence=steps), rr.TimeColumn("sim_time", duration=f["t"])]
 
         def stack(key: str) -> np.ndarray:
-            return np.stack([np.asarray(s[key], dtype=np.float64) for s in states])
+            return f[key]
 
         pos, quat = stack("position"), stack("quaternion")
         rot = rotation_matrix(quat)
@@ -408,27 +438,23 @@ class EpisodeRecorder:
             "world/follow", indexes=index, columns=rr.Transform3D.columns(translation=ground)
         )
         o2, a, b, o4, foot = (body(stack(k)) for k in ("o2", "a", "b", "o4", "foot"))
-        strips: list[np.ndarray] = []
-        for i in range(n):
-            for leg in range(4):
-                strips += [
-                    np.stack([o2[i, leg], a[i, leg]]),
-                    np.stack([o4[i, leg], b[i, leg]]),
-                    np.stack([b[i, leg], a[i, leg], foot[i, leg]]),
-                ]
+        # Per leg the strips O2-A, O4-B, B-A-P: 7 points, strip lengths 2, 2, 3.
+        legs = np.stack([o2, a, o4, b, b, a, foot], axis=2)  # (n, 4, 7, 3)
         rec.send_columns(
             "world/robot/legs",
             indexes=index,
-            columns=rr.LineStrips3D.columns(strips=strips).partition([12] * n),
+            columns=rr.LineStrips3D.columns(
+                strips=_strips(legs.reshape(-1, 3), np.tile([2, 2, 3], 4 * n))
+            ).partition([12] * n),
         )
         pads = body(stack("pad"))  # (n, 4, 3, 3)
-        wet = np.stack([np.asarray(s["cavity"])[:4] != 0 for s in states])
+        wet = f["cavity"][:, :4] != 0
         pad_colors = np.where(wet[..., None], PAD_WET, PAD_DRY).reshape(-1, 3)
         rec.send_columns(
             "world/robot/pads",
             indexes=index,
             columns=rr.LineStrips3D.columns(
-                strips=list(pads.reshape(-1, 3, 3)), colors=pad_colors
+                strips=_strips(pads.reshape(-1, 3), np.full(4 * n, 3)), colors=pad_colors
             ).partition([4] * n),
         )
         for name in ("contact", "water"):
@@ -442,32 +468,34 @@ class EpisodeRecorder:
                     vectors=forces[keep].reshape(-1, 3) * self.force_scale,
                 ).partition(keep.sum(axis=1)),
             )
-        trails: list[np.ndarray] = []
-        for p in pos:
-            self._trail.append(p)
-            k = len(self._trail)
+        # Row k's trail: every stride-th COM position before it, then its own.
+        first = len(self._trail)
+        self._trail.extend(pos)
+        trail = np.array(self._trail)
+        picks = []
+        for k in range(first, first + n):
             stride = 1 << max(0, math.ceil(math.log2(k / TRAIL_POINTS))) if k > TRAIL_POINTS else 1
-            picked = self._trail[: k - 1 : stride] + [self._trail[-1]]
-            trails.append(np.array(picked))
+            picks.append(np.append(np.arange(0, k, stride), k))
         rec.send_columns(
             "world/com_trail",
             indexes=index,
-            columns=rr.LineStrips3D.columns(strips=trails).partition([1] * n),
+            columns=rr.LineStrips3D.columns(
+                strips=_strips(trail[np.concatenate(picks)], np.array([len(p) for p in picks]))
+            ).partition([1] * n),
         )
         h0 = _OBS["height"][0]
         c0, c1 = _OBS["command"]
         command = obs[:, c0:c1]
         scalars = {
             "plots/height": obs[:, h0],
-            "plots/forward_speed": np.array([float(i["forward_speed"]) for i in infos]),
+            "plots/forward_speed": info["forward_speed"],
             "plots/command/freq": command[:, 0],
             "plots/command/offsets": command[:, 1:],
             "plots/pad_theta": stack("pad_theta"),
             "plots/reward": np.column_stack(
-                [np.array([float(i[k]) for i in infos]) for k in _REWARD_TERMS]
-                + [np.array([r[3] for r in rows])]
+                [info[k] for k in _REWARD_TERMS] + [np.array([r[3] for r in rows])]
             ),
-            "plots/power": np.array([float(i["power"]) for i in infos]),
+            "plots/power": info["power"],
         }
         for path, values in scalars.items():
             rec.send_columns(path, indexes=index, columns=rr.Scalars.columns(scalars=values))
@@ -489,12 +517,12 @@ Policy = Callable[[np.ndarray], Any]
 
 
 def _summary(rec: EpisodeRecorder, end: str) -> EpisodeSummary:
-    state, info = rec.last if rec.last is not None else ({"t": 0.0}, {})
+    t, distance = rec.last if rec.last is not None else (0.0, 0.0)
     return EpisodeSummary(
         rows=rec.rows,
         steps=rec.rows - 1,
-        sim_time=float(state["t"]),
-        distance=float(info.get("distance", 0.0)),
+        sim_time=t,
+        distance=distance,
         end=end,
         total_reward=rec.total_reward,
     )
@@ -515,12 +543,12 @@ def record_episode(
     core = env.unwrapped
     obs, info = env.reset(seed=seed)
     rec = EpisodeRecorder(stream, core.track(), flush_every=flush_every)
-    rec.add(0, core.render_state(), obs, 0.0, info)
+    rec.add(0, core.render_record(), obs, 0.0, info)
     step, end = 0, "running"
     while max_steps is None or step < max_steps:
         obs, reward, terminated, truncated, info = env.step(policy(obs))
         step += 1
-        rec.add(step, core.render_state(), obs, float(reward), info)
+        rec.add(step, core.render_record(), obs, float(reward), info)
         if terminated or truncated:
             end = _end_of(info, terminated, truncated)
             break
@@ -556,12 +584,12 @@ def record_vector_episode(
         return {k: v[index] for k, v in infos.items() if not k.startswith("_")}
 
     rec = EpisodeRecorder(stream, core.track(index), flush_every=flush_every)
-    rec.add(0, core.render_state(index), obs[index], 0.0, row(infos))
+    rec.add(0, core.render_record(index), obs[index], 0.0, row(infos))
     step, end = 0, "running"
     while max_steps is None or step < max_steps:
         obs, rewards, terminated, truncated, infos = env.step(policy(obs))
         step += 1
-        rec.add(step, core.render_state(index), obs[index], float(rewards[index]), row(infos))
+        rec.add(step, core.render_record(index), obs[index], float(rewards[index]), row(infos))
         if terminated[index] or truncated[index]:
             end = _end_of(row(infos), bool(terminated[index]), bool(truncated[index]))
             break

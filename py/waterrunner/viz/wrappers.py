@@ -78,7 +78,7 @@ class RecordEpisodes(gymnasium.Wrapper[np.ndarray, np.ndarray, np.ndarray, np.nd
             stream = open_stream(path, connect=self.connect, name=name)
             core = self.env.unwrapped
             self._recorder = EpisodeRecorder(stream, core.track(), flush_every=self.flush_every)
-            self._recorder.add(0, core.render_state(), obs, 0.0, info)
+            self._recorder.add(0, core.render_record(), obs, 0.0, info)
             if path is not None:
                 self.recorded.append(path)
         return obs, info
@@ -90,7 +90,7 @@ class RecordEpisodes(gymnasium.Wrapper[np.ndarray, np.ndarray, np.ndarray, np.nd
         self._step += 1
         if self._recorder is not None:
             self._recorder.add(
-                self._step, self.env.unwrapped.render_state(), obs, float(reward), info
+                self._step, self.env.unwrapped.render_record(), obs, float(reward), info
             )
             if terminated or truncated:
                 self._finish()
