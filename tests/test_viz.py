@@ -1,0 +1,365 @@
+"""Recordings and rendering (issue 7): the render state, the ``.rrd`` read back, recording
+leaves the episode as it is, the wrapper, the vector env's env k, ``rgb_array`` frames and
+``RecordVideo``, the ``record`` command and the overhead benchmark's smoke run."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from gymnasium.vector import AutoresetMode
+
+import waterrunner
+from waterrunner import _core
+from waterrunner.cli import main
+from waterrunner.envs import WaterRunnerEnv, WaterRunnerVectorEnv
+from waterrunner.viz import SideView, rotation_matrix
+from waterrunner.viz.policies import FixedGait, load_policy
+
+rr = pytest.importorskip("rerun")
+from rerun.chunk import RrdReader  # noqa: E402
+
+from waterrunner.viz.recording import (  # noqa: E402
+    EpisodeRecorder,
+    open_stream,
+    record_episode,
+    record_vector_episode,
+)
+from waterrunner.viz.wrappers import RecordEpisodes  # noqa: E402
+
+TROT = FixedGait("trot", 9.0)
+#: A short control step that does not divide the crank period, so that frames differ.
+FAST = {"terrain": "water", "control_dt": 0.013, "initial_freq_hz": 9.0}
+ENTITIES = {
+    "/world/terrain",
+    "/world/terrain/ticks",
+    "/world/follow",
+    "/world/robot",
+    "/world/robot/body",
+    "/world/robot/legs",
+    "/world/robot/pads",
+    "/world/robot/tail",
+    "/world/robot/tail/pad",
+    "/world/forces/contact",
+    "/world/forces/water",
+    "/world/com_trail",
+    "/plots/height",
+    "/plots/forward_speed",
+    "/plots/command/freq",
+    "/plots/command/offsets",
+    "/plots/pad_theta",
+    "/plots/reward",
+    "/plots/power",
+}
+
+
+def _read(path: Path) -> dict[str, list]:
+    """Entity path → its record batches."""
+    out: dict[str, list] = {}
+    for chunk in RrdReader(str(path)).stream().to_chunks():
+        out.setdefault(chunk.entity_path, []).append(chunk.to_record_batch())
+    return out
+
+
+def _column(batches: list, name: str) -> np.ndarray:
+    """One component column of an entity (one instance per row), rows sorted by step."""
+    rows = []
+    for rb in batches:
+        if name in rb.schema.names:
+            steps = rb.column("step").to_pylist()
+            rows += zip(steps, (v[0] for v in rb.column(name).to_pylist()), strict=True)
+    rows.sort(key=lambda r: r[0])
+    return np.array([v for _, v in rows])
+
+
+def _steps(batches: list) -> list[int]:
+    return sorted(
+        s for rb in batches if "step" in rb.schema.names for s in rb.column("step").to_pylist()
+    )
+
+
+def _run(env: gym.Env, steps: int, seed: int = 3) -> tuple[np.ndarray, list[np.ndarray]]:
+    obs, _ = env.reset(seed=seed)
+    seen, positions = [obs], [env.unwrapped.render_state()["position"]]
+    for _ in range(steps):
+        obs, _, terminated, truncated, _ = env.step(TROT(obs))
+        seen.append(obs)
+        positions.append(env.unwrapped.render_state()["position"])
+        if terminated or truncated:
+            break
+    return np.array(seen), positions
+
+
+# ---------------------------------------------------------------------------- render state
+
+
+def test_render_state_is_a_pure_query_consistent_with_the_observation():
+    env = WaterRunnerEnv(**FAST)
+    obs, _ = env.reset(seed=0)
+    for _ in range(7):
+        obs, *_ = env.step(TROT(obs))
+    s = env.render_state()
+    again = env.render_state()
+    assert all(np.array_equal(s[k], again[k]) for k in s)
+    idx = env.observation_structure
+    assert s["position"][2] == pytest.approx(obs[idx["height"][0]], abs=1e-6)
+    assert np.allclose(s["pad_theta"], obs[slice(*idx["pad_theta"])], atol=1e-6)
+    params = waterrunner.default_params()
+    assert np.allclose(np.linalg.norm(s["a"] - s["o2"], axis=1), params["l2"])
+    assert np.allclose(np.linalg.norm(s["b"] - s["o4"], axis=1), params["l4"])
+    pad = s["pad"]
+    assert np.array_equal(pad[:, 0], s["foot"])
+    length = np.linalg.norm(np.diff(pad, axis=1), axis=2).sum(axis=1)
+    assert np.allclose(length, params["r_l"])
+    rot = rotation_matrix(s["quaternion"])
+    assert np.allclose(rot @ rot.T, np.eye(3), atol=1e-12)
+    # The flat record holds the same numbers.
+    record = env.render_record()
+    for name, (start, stop, shape) in _core.RENDER_FIELDS.items():
+        assert np.array_equal(record[start:stop].reshape(shape), np.asarray(s[name], float)), name
+    # Force resultants: the raw forces per site summed.
+    for site in range(6):
+        mine = s["force"][(s["force_site"] == site) & (s["force_surface"] == 1)].sum(axis=0)
+        assert np.allclose(s["water_force"][site], mine)
+    assert env.track() == [("water", 0.0, float("inf"))]
+
+
+def test_bad_robot_index_is_named():
+    venv = WaterRunnerVectorEnv(2, terrain="water")
+    venv.reset(seed=0)
+    with pytest.raises(waterrunner.InvalidParameterError, match="index"):
+        venv.render_state(2)
+    assert venv.track(1) == [("water", 0.0, float("inf"))]
+
+
+# ---------------------------------------------------------------------------- recordings
+
+
+def test_rrd_has_the_entities_one_row_per_step_and_the_envs_positions(tmp_path):
+    path = tmp_path / "episode.rrd"
+    env = gym.make("WaterRunner-v0", max_episode_steps=60, **FAST)
+    _, positions = _run(gym.make("WaterRunner-v0", max_episode_steps=60, **FAST), 60, seed=5)
+    stream = open_stream(path)
+    summary = record_episode(env, TROT, stream, seed=5)
+    stream.disconnect()
+    assert summary.steps == len(positions) - 1 and summary.rows == len(positions)
+    data = _read(path)
+    assert ENTITIES <= set(data)
+    for entity in ("/world/robot", "/world/robot/legs", "/plots/height", "/plots/pad_theta"):
+        assert _steps(data[entity]) == list(range(summary.rows)), entity
+    logged = _column(data["/world/robot"], "Transform3D:translation")
+    assert np.array_equal(logged, np.array(positions, dtype=np.float32))
+    theta = _column(data["/plots/pad_theta"], "Scalars:scalars")
+    assert theta.shape == (summary.rows,)  # first instance of each row; the rows have 4
+    rerun = shutil.which("rerun") or str(Path(sys.executable).with_name("rerun"))
+    out = subprocess.run([rerun, "rrd", "verify", str(path)], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+
+
+def test_recording_does_not_change_the_episode(tmp_path):
+    plain, _ = _run(gym.make("WaterRunner-v0", max_episode_steps=40, **FAST), 40)
+    env = RecordEpisodes(gym.make("WaterRunner-v0", max_episode_steps=40, **FAST), tmp_path)
+    recorded, _ = _run(env, 40)
+    env.close()
+    assert np.array_equal(plain, recorded)
+    assert [p.name for p in env.recorded] == ["episode-0000.rrd"]
+
+
+def test_wrapper_records_every_nth_episode(tmp_path):
+    env = RecordEpisodes(gym.make("WaterRunner-v0", max_episode_steps=3, **FAST), tmp_path, every=2)
+    for episode in range(5):
+        obs, _ = env.reset(seed=episode)
+        done = False
+        while not done:
+            obs, _, terminated, truncated, _ = env.step(TROT(obs))
+            done = terminated or truncated
+    env.close()
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "episode-0000.rrd",
+        "episode-0002.rrd",
+        "episode-0004.rrd",
+    ]
+    assert _steps(_read(tmp_path / "episode-0002.rrd")["/world/robot"]) == [0, 1, 2, 3]
+
+
+def test_vector_env_k_is_recorded_as_that_env(tmp_path):
+    venv = WaterRunnerVectorEnv(3, max_episode_steps=25, **FAST)
+    single = gym.make("WaterRunner-v0", max_episode_steps=25, **FAST)
+    _, positions = _run(single, 25, seed=7 + 2)  # vector seed s gives env i the seed s + i
+    path = tmp_path / "env2.rrd"
+    stream = open_stream(path)
+    summary = record_vector_episode(venv, TROT, stream, index=2, seed=7)
+    stream.disconnect()
+    logged = _column(_read(path)["/world/robot"], "Transform3D:translation")
+    assert summary.rows == len(positions) == len(logged)
+    assert np.array_equal(logged, np.array(positions, dtype=np.float32))
+    venv.set_autoreset_mode(AutoresetMode.SAME_STEP)
+    with pytest.raises(ValueError, match="SAME_STEP"):
+        record_vector_episode(venv, TROT, open_stream(), index=0)
+
+
+def test_an_episode_is_sent_columnar_not_row_by_row(monkeypatch):
+    calls: list[str] = []
+    original = rr.RecordingStream.log
+    monkeypatch.setattr(
+        rr.RecordingStream,
+        "log",
+        lambda self, path, *a, **k: (calls.append(path), original(self, path, *a, **k))[1],
+    )
+    columns: list[str] = []
+    sent = rr.RecordingStream.send_columns
+    monkeypatch.setattr(
+        rr.RecordingStream,
+        "send_columns",
+        lambda self, path, *a, **k: (columns.append(path), sent(self, path, *a, **k))[1],
+    )
+    for steps in (5, 50):
+        calls.clear()
+        columns.clear()
+        env = gym.make("WaterRunner-v0", max_episode_steps=steps, **FAST)
+        record_episode(env, TROT, open_stream(), seed=0)
+        assert len(columns) == len(set(columns)) == 14  # one call per moving entity
+        logged_once = len(calls)
+        if steps == 5:
+            few = logged_once
+    assert logged_once == few, "rr.log calls do not grow with the episode"
+
+
+def test_live_flushes_every_n_rows():
+    env = gym.make("WaterRunner-v0", max_episode_steps=45, **FAST)
+    core = env.unwrapped
+    obs, info = env.reset(seed=0)
+    rec = EpisodeRecorder(open_stream(), core.track(), flush_every=20)
+    rec.add(0, core.render_record(), obs, 0.0, info)
+    pending = []
+    for step in range(1, 46):
+        obs, reward, _, _, info = env.step(TROT(obs))
+        rec.add(step, core.render_record(), obs, reward, info)
+        pending.append(len(rec._rows))
+    rec.close()
+    assert max(pending) < 20 and pending[18] == 0 and rec.rows == 46
+
+
+# ---------------------------------------------------------------------------- rgb_array
+
+
+def test_rgb_array_frames_have_shape_and_dtype_and_follow_the_robot():
+    env = gym.make("WaterRunner-v0", render_mode="rgb_array", **FAST)
+    obs, _ = env.reset(seed=0)
+    first = env.render()
+    assert first.shape == (480, 640, 3) and first.dtype == np.uint8
+    frames = [first]
+    for _ in range(6):
+        obs, *_ = env.step(TROT(obs))
+        frames.append(env.render())
+    assert all(f.shape == (480, 640, 3) and f.dtype == np.uint8 for f in frames)
+    assert all((a != b).any() for a, b in zip(frames, frames[1:], strict=False))
+    # The sky (top rows) is sky, the bottom is water, the robot is in the middle of the frame.
+    assert (first[470, :, 2] > first[470, :, 0]).all()
+    body = (np.abs(first.astype(int) - (70, 70, 78)).sum(axis=2) < 10).nonzero()
+    assert 200 < body[1].mean() < 440
+    assert WaterRunnerEnv(terrain="water").render() is None
+
+
+def test_side_view_draws_ground_and_water_and_is_fast():
+    view = SideView()
+    env = WaterRunnerEnv(terrain=[("ground", 0.3), ("water", 1.0)])
+    env.reset(seed=0)
+    frame = view.render(env.render_state(), env.track())
+    bottom = frame[470]
+    assert (bottom[:, 2] > bottom[:, 0]).any() and (bottom[:, 0] > bottom[:, 2]).any()
+    import time
+
+    start = time.perf_counter()
+    for _ in range(30):
+        view.render(env.render_state(), env.track())
+    assert time.perf_counter() - start < 5.0  # far below; the README quotes the real rate
+
+
+def test_check_env_and_record_video(tmp_path):
+    check_env(
+        gym.make("WaterRunner-v0", render_mode="rgb_array", **FAST).unwrapped,
+        skip_render_check=False,
+    )
+    pytest.importorskip("moviepy")
+    env = gym.wrappers.RecordVideo(
+        gym.make("WaterRunner-v0", render_mode="rgb_array", max_episode_steps=8, **FAST),
+        str(tmp_path / "videos"),
+        episode_trigger=lambda episode: True,
+        disable_logger=True,
+    )
+    obs, _ = env.reset(seed=0)
+    done = False
+    while not done:
+        obs, _, terminated, truncated, _ = env.step(TROT(obs))
+        done = terminated or truncated
+    env.close()
+    videos = list((tmp_path / "videos").glob("*.mp4"))
+    assert len(videos) == 1 and videos[0].stat().st_size > 1000
+
+
+def test_render_modes_other_than_rgb_array_are_refused():
+    with pytest.raises(waterrunner.InvalidParameterError, match="render_mode"):
+        WaterRunnerEnv(render_mode="human")
+    with pytest.raises(waterrunner.InvalidParameterError, match="render_mode"):
+        WaterRunnerVectorEnv(2, render_mode="rgb_array")
+
+
+# ---------------------------------------------------------------------------- policies, CLI
+
+
+def test_fixed_gaits_map_to_the_action_table():
+    assert np.allclose(FixedGait.parse("trot@12").action, [1, 1, 1, 0])
+    assert np.allclose(FixedGait.parse("pace@1").action, [-1, 1, 0, 1])
+    assert np.allclose(FixedGait.parse("bound@6.5").action, [0, 0, 1, 1])
+    assert FixedGait.parse("pronk@3")(np.zeros((2, 45))).shape == (2, 4)
+    for bad in ("walk@3", "trot", "trot@0.5", "trot@x"):
+        with pytest.raises(waterrunner.InvalidParameterError):
+            load_policy(bad)
+
+
+def test_record_command_writes_a_recording(tmp_path, capsys):
+    out = tmp_path / "ep.rrd"
+    argv = ["record", "--policy", "trot@9", "--terrain", "water", "--out", str(out)]
+    assert main([*argv, "--max-steps", "12", "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["steps"] == 12 and summary["end"] == "truncated"
+    assert summary["control_dt"] == 0.01
+    assert _steps(_read(out)["/world/robot"]) == list(range(13))
+    assert main(["record", "--policy", "trot@9"]) == 2
+    assert main(["record", "--policy", "gallop@9", "--out", str(out)]) == 2
+    assert main(["record", "--policy", str(tmp_path / "missing.zip"), "--out", str(out)]) == 2
+
+
+def test_record_command_plays_an_sb3_model(tmp_path, capsys):
+    sb3 = pytest.importorskip("stable_baselines3")
+    model = sb3.PPO(
+        "MlpPolicy", WaterRunnerEnv(terrain="water"), n_steps=8, batch_size=8, device="cpu"
+    )
+    model.save(tmp_path / "model.zip")
+    out = tmp_path / "model.rrd"
+    argv = ["record", "--policy", str(tmp_path / "model.zip"), "--terrain", "water"]
+    assert main([*argv, "--out", str(out), "--max-steps", "4", "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["control_dt"] == 0.05 and summary["rows"] == 5
+
+
+def test_record_overhead_benchmark_quick_run():
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "record_overhead.py"
+    out = subprocess.run(
+        [sys.executable, "-W", "error", str(script), "--quick", "--json"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=True,
+    ).stdout
+    results = json.loads(out[out.index("\n{") :])["results"]
+    assert [r["control_dt"] for r in results] == [0.05, 0.01]
+    assert all(r["recorded_s"] > 0 and r["plain_s"] > 0 for r in results)
