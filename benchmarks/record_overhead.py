@@ -24,7 +24,6 @@ from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
-import numpy as np
 
 import waterrunner  # noqa: F401  (registers WaterRunner-v0)
 from waterrunner.viz.policies import FixedGait

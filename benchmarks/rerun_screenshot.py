@@ -1,0 +1,64 @@
+"""The README's screenshot of a recording in the real Rerun viewer: records a 9 Hz trot on
+water (2.9 s, while it runs), opens it in ``rerun`` with the default blueprint set to show the
+last step, and has the viewer save a screenshot.
+
+    DISPLAY=:99 .venv/bin/python benchmarks/rerun_screenshot.py [--out FILE.png]
+
+Needs an X display: without a screen, Debian's ``xvfb`` and ``mesa-vulkan-drivers``
+(``apt-get install xvfb mesa-vulkan-drivers``) and ``Xvfb :99 -screen 0 1280x800x24 &``;
+the viewer then renders with software Vulkan (llvmpipe). ``RUST_LOG=error`` keeps the
+viewer's start-up notices out of the picture.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import rerun.blueprint as rrb
+from PIL import Image
+
+from waterrunner.cli import main as waterrunner
+from waterrunner.viz.recording import APPLICATION_ID, default_blueprint
+
+HERE = Path(__file__).resolve().parent
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--out", type=Path, default=HERE / "figures" / "rerun_episode.png")
+    parser.add_argument("--steps", type=int, default=290, help="control steps of 0.01 s")
+    args = parser.parse_args()
+    if not os.environ.get("DISPLAY"):
+        sys.exit("rerun_screenshot.py: no DISPLAY (start Xvfb, see the docstring)")
+    with tempfile.TemporaryDirectory() as tmp:
+        rrd = Path(tmp) / "episode.rrd"
+        argv = ["record", "--policy", "trot@9", "--terrain", "water", "--out", str(rrd)]
+        if waterrunner([*argv, "--max-steps", str(args.steps)]) != 0:
+            sys.exit("rerun_screenshot.py: recording failed")
+        # The default blueprint, with the time cursor on the last step.
+        blueprint = rrb.Blueprint(
+            default_blueprint().root_container,
+            rrb.TimePanel(timeline="sim_time", state="collapsed", play_state="following"),
+            collapse_panels=True,
+        )
+        rbl = Path(tmp) / "last_step.rbl"
+        blueprint.save(APPLICATION_ID, rbl)
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        rerun = Path(sys.executable).with_name("rerun")
+        env = {**os.environ, "RUST_LOG": "error", "XDG_RUNTIME_DIR": tmp}
+        cmd = [str(rerun), "--port", "9880", "--window-size", "1200x700"]
+        cmd += ["--screenshot-to", str(args.out), str(rrd), str(rbl)]
+        subprocess.run(cmd, env=env, check=True, timeout=300)
+    # The viewer shoots at twice the window size; keep the README's picture small.
+    with Image.open(args.out) as shot:
+        shot.convert("RGB").resize((1200, 700), Image.LANCZOS).save(args.out, optimize=True)
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
