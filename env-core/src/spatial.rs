@@ -40,6 +40,11 @@ pub const PADS: usize = LEGS + 1;
 /// (3), body angular velocity (3), pad deflections θ_t (4) and rates θ̇_t (4).
 pub const STATE_LEN: usize = 21;
 
+/// Speed (m/s) beyond which a robot's state counts as diverged although finite.
+pub const MAX_SPEED: Real = 50.0;
+/// Angular speed (rad/s) beyond which a robot's state counts as diverged although finite.
+pub const MAX_SPIN: Real = 2000.0;
+
 /// Offsets into the state vector.
 pub mod idx {
     /// Position (m), world.
@@ -262,7 +267,25 @@ impl Stage<'_> {
     #[inline]
     fn ground_force(&self, p: Vec3, v: Vec3, stiffness: Real) -> Vec3 {
         let par = &self.model.params;
-        let f_n = normal_force(-p.z, v.z, stiffness, par.contact_b);
+        let depth = -p.z;
+        if depth <= 0.0 || self.terrain.surface_at(p.x) == Surface::Water {
+            return Vec3::zeros();
+        }
+        // Next to water the ground ends in a bank: a point below the surface that is closer to
+        // the bank's vertical face than to the top is pushed out through the face (a foot that
+        // runs from the water into the bank meets a wall, not a floor it is already deep in).
+        if let Some((dist, out)) = self.terrain.bank(p.x) {
+            if dist < depth {
+                let f_n = normal_force(dist, out * v.x, stiffness, par.contact_b);
+                if f_n <= 0.0 {
+                    return Vec3::zeros();
+                }
+                let speed = v.y.hypot(v.z);
+                let f_t = if speed > 0.0 { -par.mu_k * f_n * (speed / par.v_s).tanh() / speed } else { 0.0 };
+                return Vec3::new(out * f_n, f_t * v.y, f_t * v.z);
+            }
+        }
+        let f_n = normal_force(depth, v.z, stiffness, par.contact_b);
         if f_n <= 0.0 {
             return Vec3::zeros();
         }
@@ -305,6 +328,7 @@ impl Stage<'_> {
                 sink.push(at.0, at.1, pos + rot * r_b, f_w);
             };
 
+        let has_ground = self.terrain.segments().iter().any(|seg| seg.surface == Surface::Ground);
         for leg in 0..LEGS {
             let (psi, dpsi) = self.cranks[leg].at(tau);
             let k = match m.linkage.eval(-psi) {
@@ -328,8 +352,11 @@ impl Stage<'_> {
             let mut f_tip_leg = Vec2::zeros(); // on the tip, leg plane (x, up)
             let mut extra_pad_torque = 0.0;
             let mut crank_torque = 0.0;
-            match surface {
-                Surface::Ground => {
+            // Ground contact is evaluated at each point's own x (zero over water), so a pad that
+            // reaches across a bank meets it; water acts on the samples over water of a leg whose
+            // foot joint is over water.
+            {
+                if has_ground {
                     let points = [(pts.t, jac.t.1), (pts.q, jac.q.1), (pts.p, jac.p.1)];
                     for (i, &((p2, v2), j2)) in points.iter().enumerate() {
                         let r_b = to_body(p2);
@@ -349,7 +376,7 @@ impl Stage<'_> {
                         }
                     }
                 }
-                Surface::Water => {
+                if surface == Surface::Water {
                     let water = &m.water;
                     let open = self.cavities[leg].is_open();
                     let (q2, vq2) = pts.q;
@@ -369,7 +396,7 @@ impl Stage<'_> {
                         let r_b = to_body(s2);
                         let (p_w, v_w) = world_point(pos, vel, &rot, omega, r_b, body_of(v2, 0.0));
                         let depth = -p_w.z;
-                        if depth <= 0.0 {
+                        if depth <= 0.0 || self.terrain.surface_at(p_w.x) != Surface::Water {
                             continue;
                         }
                         out.wet[leg] = true;
@@ -402,7 +429,7 @@ impl Stage<'_> {
                         crank_torque += f2.dot(&(jac.q.1 + j1 * centre));
                         extra_pad_torque += cross(e1 * centre, f2);
                     }
-                    out.report.contact[leg] = out.wet[leg];
+                    out.report.contact[leg] |= out.wet[leg];
                 }
             }
             // Pad equation (Eq. 11, MODEL §3) in the leg plane, with gravity in the body frame.
@@ -630,6 +657,21 @@ impl SpatialModel {
         if let Some(i) = x.iter().position(|v| !v.is_finite()) {
             return Err(ModelError::Diverged { t: state.t + dt, what: format!("spatial state[{i}]") });
         }
+        // A finite but absurd state is a blow-up too (a 100 g robot never moves like this).
+        let speed = (x[idx::VEL] * x[idx::VEL]
+            + x[idx::VEL + 1] * x[idx::VEL + 1]
+            + x[idx::VEL + 2] * x[idx::VEL + 2])
+            .sqrt();
+        let spin = (x[idx::OMEGA] * x[idx::OMEGA]
+            + x[idx::OMEGA + 1] * x[idx::OMEGA + 1]
+            + x[idx::OMEGA + 2] * x[idx::OMEGA + 2])
+            .sqrt();
+        if speed > MAX_SPEED || spin > MAX_SPIN {
+            return Err(ModelError::Diverged {
+                t: state.t + dt,
+                what: format!("motion: speed {speed:.3e} m/s (limit {MAX_SPEED}), spin {spin:.3e} rad/s (limit {MAX_SPIN})"),
+            });
+        }
         state.x = x;
         for c in &mut cranks {
             c.advance(dt);
@@ -665,6 +707,27 @@ impl SpatialModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_point_under_water_next_to_a_bank_meets_its_face_not_its_top() {
+        let m = SpatialModel::new(Params::default(), SpatialOptions::default()).unwrap();
+        let terrain = Terrain::from_segments(&[(Surface::Ground, 1.0), (Surface::Water, 2.0)]).unwrap();
+        let stage = Stage {
+            model: &m,
+            terrain: &terrain,
+            cranks: [Crank::default(); LEGS],
+            t0: 0.0,
+            cavities: [Cavity::Dry; PADS],
+        };
+        let a = m.params().contact_a;
+        // 2 mm into the bank, 20 mm below its top: pushed back out toward the water.
+        let f = stage.ground_force(Vec3::new(0.998, 0.0, -0.02), Vec3::zeros(), a);
+        assert!((f.x - a * 0.002f64.powi(3)).abs() < 1e-9 && f.z == 0.0, "{f:?}");
+        // Over water there is no ground at all; far from the bank the top holds as before.
+        assert_eq!(stage.ground_force(Vec3::new(1.01, 0.0, -0.02), Vec3::zeros(), a), Vec3::zeros());
+        let top = stage.ground_force(Vec3::new(0.5, 0.0, -0.001), Vec3::zeros(), a);
+        assert!((top.z - a * 1e-9).abs() < 1e-9 && top.x == 0.0);
+    }
 
     #[test]
     fn hips_follow_model_md() {

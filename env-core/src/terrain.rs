@@ -142,6 +142,33 @@ impl Terrain {
         Some(((self.segments[i].end - x).max(0.0), next.surface))
     }
 
+    /// For a point at `x` over ground: the horizontal distance (m) to the nearest bank, i.e. the
+    /// edge of this ground segment that borders water, and the direction (±1 along x) that leads
+    /// out of the ground through it. `None` over water or where no edge borders water. A point
+    /// below the surface closer to a bank than to the top is in contact with the bank's vertical
+    /// face, not the top (the bank is a step of the surface's own height, its top at 0).
+    pub fn bank(&self, x: Real) -> Option<(Real, Real)> {
+        if self.segments.len() == 1 {
+            return None;
+        }
+        let i = self.index_at(x);
+        let seg = &self.segments[i];
+        if seg.surface != Surface::Ground {
+            return None;
+        }
+        let behind = (i > 0 && self.segments[i - 1].surface == Surface::Water)
+            .then(|| ((x - seg.start).max(0.0), -1.0));
+        let ahead = self
+            .segments
+            .get(i + 1)
+            .filter(|n| n.surface == Surface::Water)
+            .map(|_| ((seg.end - x).max(0.0), 1.0));
+        match (behind, ahead) {
+            (Some(b), Some(a)) => Some(if b.0 <= a.0 { b } else { a }),
+            (b, a) => b.or(a),
+        }
+    }
+
     /// Whether any segment is water.
     pub fn has_water(&self) -> bool {
         self.segments.iter().any(|s| s.surface == Surface::Water)
@@ -168,6 +195,18 @@ mod tests {
         let (d, s) = t.next_transition(1.5).unwrap();
         assert!((d - 1.5).abs() < 1e-12 && s == Surface::Ground);
         assert_eq!(t.next_transition(3.2), None);
+    }
+
+    #[test]
+    fn banks_face_the_water() {
+        let t =
+            Terrain::from_segments(&[(Surface::Ground, 1.0), (Surface::Water, 2.0), (Surface::Ground, 1.0)])
+                .unwrap();
+        assert_eq!(t.bank(0.9), Some((0.09999999999999998, 1.0)));
+        assert_eq!(t.bank(1.5), None);
+        let (d, dir) = t.bank(3.2).unwrap();
+        assert!((d - 0.2).abs() < 1e-12 && dir == -1.0);
+        assert_eq!(Terrain::uniform(Surface::Ground).bank(0.5), None);
     }
 
     #[test]
