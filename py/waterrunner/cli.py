@@ -423,6 +423,22 @@ def _cmd_min_freq(args: argparse.Namespace) -> int:
 # paper
 
 
+def _add_reproduction_options(p: argparse.ArgumentParser) -> None:
+    """The options every paper reproduction shares: friction, overrides, quiet, JSON."""
+    p.add_argument(
+        "--friction", choices=FRICTION_MODES, default="regularized", help="ground friction law"
+    )
+    p.add_argument(
+        "--param",
+        type=_param_assignment,
+        action="append",
+        metavar="NAME=VALUE",
+        help="override a parameter in every run (repeatable; not ei)",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    p.add_argument("--json", action="store_true", help="print the manifest as JSON")
+
+
 def _add_paper_ground(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "ground",
@@ -438,18 +454,7 @@ def _add_paper_ground(sub: argparse._SubParsersAction) -> None:
         metavar="S",
         help="simulated time of every run, s (default: 3, at least 1)",
     )
-    p.add_argument(
-        "--friction", choices=FRICTION_MODES, default="regularized", help="ground friction law"
-    )
-    p.add_argument(
-        "--param",
-        type=_param_assignment,
-        action="append",
-        metavar="NAME=VALUE",
-        help="override a parameter in every run (repeatable; not ei)",
-    )
-    p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
-    p.add_argument("--json", action="store_true", help="print the manifest as JSON")
+    _add_reproduction_options(p)
     p.set_defaults(handler=_cmd_paper_ground)
 
 
@@ -504,18 +509,7 @@ def _add_paper_water(sub: argparse._SubParsersAction) -> None:
         metavar="S",
         help="simulated time of each pressure run on water, s (default: 2)",
     )
-    p.add_argument(
-        "--friction", choices=FRICTION_MODES, default="regularized", help="ground friction law"
-    )
-    p.add_argument(
-        "--param",
-        type=_param_assignment,
-        action="append",
-        metavar="NAME=VALUE",
-        help="override a parameter in every run (repeatable; not ei)",
-    )
-    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
-    p.add_argument("--json", action="store_true", help="print the manifest as JSON")
+    _add_reproduction_options(p)
     p.set_defaults(handler=_cmd_paper_water)
 
 
