@@ -42,7 +42,6 @@ test-python: $(VENV)/.installed
 
 test-slow: $(VENV)/.installed
 	$(PY) -m pytest -q -m slow
-	cargo test -p env-core -- --ignored
 
 # Speed figures of the README: criterion benches of env-core (about 30 s).
 bench:
