@@ -14,22 +14,6 @@ from gymnasium import spaces
 from waterrunner import _core
 from waterrunner.errors import InvalidParameterError
 
-#: The env's configuration kwargs, in signature order (the keys of ``default_env_config()``).
-CONFIG_KWARGS = (
-    "terrain",
-    "mixed_track",
-    "control_dt",
-    "dt",
-    "reward",
-    "termination",
-    "randomization",
-    "reset_noise",
-    "initial_freq_hz",
-    "reset_clearance",
-    "params",
-    "options",
-)
-
 #: Keys of ``info`` (single env: Python scalars; vector env: arrays with ``_key`` masks), in
 #: the order of the docstring's table.
 INFO_KEYS = (
