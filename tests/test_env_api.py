@@ -21,7 +21,7 @@ from waterrunner import _core
 from waterrunner.envs import WaterRunnerEnv, WaterRunnerVectorEnv
 from waterrunner.envs._common import INFO_KEYS
 
-FAST = {"control_dt": 0.01}  # 50 physics steps per action instead of 250
+FAST = {"control_dt": 0.01}  # 16 physics steps per action instead of 80
 TROT_11HZ = np.array([2 * (11 - 1) / 11 - 1, 1, 1, 0], dtype=np.float32)
 
 

@@ -219,7 +219,7 @@ def test_good_kwargs_are_used():
 configs = st.fixed_dictionaries(
     {
         "terrain": st.sampled_from(["ground", "water", "mixed", [("water", 0.4), ("ground", 1)]]),
-        "control_dt": st.sampled_from([0.002, 0.004, 0.01, 0.02]),
+        "control_dt": st.sampled_from([0.00125, 0.0025, 0.01, 0.02]),
         "params": st.fixed_dictionaries(
             {
                 "ei": st.floats(1e-4, 6e-3),

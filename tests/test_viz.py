@@ -36,7 +36,7 @@ from waterrunner.viz.wrappers import RecordEpisodes  # noqa: E402
 
 TROT = FixedGait("trot", 9.0)
 #: A short control step that does not divide the crank period, so that frames differ.
-FAST = {"terrain": "water", "control_dt": 0.013, "initial_freq_hz": 9.0}
+FAST = {"terrain": "water", "control_dt": 0.0125, "initial_freq_hz": 9.0}
 ENTITIES = {
     "/world/terrain",
     "/world/terrain/ticks",

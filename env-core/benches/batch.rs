@@ -1,6 +1,7 @@
 //! Throughput of the spatial robot and of the batch: physics steps per second of one robot
-//! (RK4 at dt = 2e-4 s), and control steps per second (robot-steps: N robots × one 0.05 s
-//! control step of 250 physics steps each) for N = 1, 16, 64, 256 on rayon pools of 1 and 2
+//! (Lawson RK4 at the default dt = 6.25e-4 s), and control steps per second (robot-steps: N
+//! robots × one 0.05 s control step of 80 physics steps each) for N = 1, 16, 64, 256 on rayon
+//! pools of 1 and 2
 //! threads. Every robot trots at 11 Hz on water (the case where none ends its episode); robots
 //! whose episode ends are reset by mask inside the loop, as a vector env does. Prints the state
 //! bytes per robot first.
@@ -27,7 +28,7 @@ fn physics_step(c: &mut Criterion) {
     group.throughput(Throughput::Elements(1));
     group.bench_function("one_robot_trot_11hz_water", |b| {
         b.iter(|| {
-            match model.step(&terrain, &mut state, &command, 2e-4) {
+            match model.step(&terrain, &mut state, &command, EnvConfig::default().dt) {
                 Ok(r) if r.body_depth <= 0.0 => {}
                 _ => state = start.clone(),
             }

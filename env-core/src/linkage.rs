@@ -20,6 +20,8 @@ pub struct Linkage {
     l4: Real,
     l5: Real,
     pad_mount_angle: Real,
+    /// (sin, cos) of the mount angle.
+    mount_sin_cos: (Real, Real),
 }
 
 /// Kinematics of one leg at one crank angle θ2 (rad, counter-clockwise from +x).
@@ -40,6 +42,8 @@ pub struct LegKinematics {
     pub ddp: Vec2,
     /// Undeflected pad direction φ (rad), joint → tip.
     pub phi: Real,
+    /// The unit vector e(φ) = (cos φ, sin φ), computed without trigonometry.
+    pub e: Vec2,
     /// dφ/dθ2.
     pub dphi: Real,
     /// d²φ/dθ2².
@@ -56,6 +60,7 @@ impl Linkage {
             l4: params.l4,
             l5: params.l5,
             pad_mount_angle: params.pad_mount_angle,
+            mount_sin_cos: params.pad_mount_angle.sin_cos(),
         }
     }
 
@@ -98,21 +103,105 @@ impl Linkage {
         };
         let db = solve(r.dot(&da), 0.0);
         let dr = db - da;
-        let ddb = solve(r.dot(&dda) - dr.norm_squared(), -db.norm_squared());
-        let ddr = ddb - dda;
 
         let u = r / self.l3;
         let du = dr / self.l3;
-        let ddu = ddr / self.l3;
         let p = a - u * self.l5;
         let dp = da - du * self.l5;
-        let ddp = dda - ddu * self.l5;
-
-        // φ = atan2(u) − mount; with |u| = 1: φ′ = u × u′, φ″ = u × u″.
-        let phi = u.y.atan2(u.x) - self.pad_mount_angle;
+        // e(φ) = u turned by −mount; with |u| = 1: φ′ = u × u′.
+        let (sm, cm) = (self.mount_sin_cos.0, self.mount_sin_cos.1);
+        let e = Vec2::new(u.x * cm + u.y * sm, u.y * cm - u.x * sm);
         let dphi = cross(u, du);
+        let ddb = solve(r.dot(&dda) - dr.norm_squared(), -db.norm_squared());
+        let ddu = (ddb - dda) / self.l3;
+        let ddp = dda - ddu * self.l5;
+        // φ = atan2(u) − mount; φ″ = u × u″.
+        let phi = u.y.atan2(u.x) - self.pad_mount_angle;
         let ddphi = cross(u, ddu);
-        Ok(LegKinematics { a, b, p, dp, ddp, phi, dphi, ddphi })
+        Ok(LegKinematics { a, b, p, dp, ddp, phi, e, dphi, ddphi })
+    }
+}
+
+/// What the spatial robot's equations of motion need of a leg at one crank angle.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LegMotion {
+    /// Foot joint P (m).
+    pub p: Vec2,
+    /// dP/dθ2 (m/rad).
+    pub dp: Vec2,
+    /// Undeflected pad direction e(φ) (unit vector).
+    pub e: Vec2,
+    /// dφ/dθ2.
+    pub dphi: Real,
+}
+
+/// The leg's motion tabulated over one crank turn (MODEL §2 allows tabulation where exact
+/// enough): [`LinkageTable::NODES`] nodes of the exact [`Linkage::eval`], cubic Hermite
+/// interpolation on each value with its exact derivative (P with P′, P′ with P″, e(φ) with
+/// φ′ e⊥, φ′ with φ″). Interpolation error < 1e-10 m in P, 1e-9 m/rad in P′, 1e-9 in e(φ) and
+/// 1e-8 in φ′ (tested over 20 000 angles) — far below the integration error — with no square
+/// roots, divisions or trigonometry. The spatial robot uses it; the planar
+/// model and every reference check use the closed form.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinkageTable {
+    linkage: Linkage,
+    nodes: std::sync::Arc<[TableNode]>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct TableNode {
+    p: Vec2,
+    dp: Vec2,
+    ddp: Vec2,
+    e: Vec2,
+    dphi: Real,
+    ddphi: Real,
+}
+
+impl LinkageTable {
+    /// Nodes per crank turn.
+    pub const NODES: usize = 512;
+
+    /// Tabulate `linkage`. Fails only where [`Linkage::eval`] does.
+    pub fn new(linkage: Linkage) -> Result<Self, ModelError> {
+        let nodes = (0..Self::NODES)
+            .map(|i| {
+                let k = linkage.eval(i as Real * std::f64::consts::TAU / Self::NODES as Real)?;
+                Ok(TableNode { p: k.p, dp: k.dp, ddp: k.ddp, e: k.e, dphi: k.dphi, ddphi: k.ddphi })
+            })
+            .collect::<Result<Vec<_>, ModelError>>()?;
+        Ok(Self { linkage, nodes: nodes.into() })
+    }
+
+    /// The tabulated linkage.
+    pub fn linkage(&self) -> &Linkage {
+        &self.linkage
+    }
+
+    /// P, P′, e(φ) and φ′ at crank angle `theta2` (rad, any value), as [`Linkage::eval`]
+    /// gives them to within the table's error.
+    #[inline]
+    pub fn motion(&self, theta2: Real) -> LegMotion {
+        let n = Self::NODES;
+        let h = std::f64::consts::TAU / n as Real;
+        let u = theta2 * (n as Real / std::f64::consts::TAU);
+        let fl = u.floor();
+        let t = u - fl;
+        let i = (fl as i64).rem_euclid(n as i64) as usize;
+        let (n0, n1) = (&self.nodes[i], &self.nodes[(i + 1) % n]);
+        let (t2, t3) = (t * t, t * t * t);
+        let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
+        let h10 = (t3 - 2.0 * t2 + t) * h;
+        let h01 = 3.0 * t2 - 2.0 * t3;
+        let h11 = (t3 - t2) * h;
+        let de0 = Vec2::new(-n0.e.y, n0.e.x) * n0.dphi;
+        let de1 = Vec2::new(-n1.e.y, n1.e.x) * n1.dphi;
+        LegMotion {
+            p: n0.p * h00 + n0.dp * h10 + n1.p * h01 + n1.dp * h11,
+            dp: n0.dp * h00 + n0.ddp * h10 + n1.dp * h01 + n1.ddp * h11,
+            e: n0.e * h00 + de0 * h10 + n1.e * h01 + de1 * h11,
+            dphi: n0.dphi * h00 + n0.ddphi * h10 + n1.dphi * h01 + n1.ddphi * h11,
+        }
     }
 }
 
@@ -135,6 +224,7 @@ mod tests {
             assert!(((k.b - leg.o4()).norm() - p.l4).abs() < 1e-12);
             assert!((k.a.norm() - p.l2).abs() < 1e-12);
             assert!(k.b.y > 0.0, "B stays above the ground line");
+            assert!((k.e - Vec2::new(k.phi.cos(), k.phi.sin())).norm() < 1e-14);
         }
     }
 
@@ -158,6 +248,26 @@ mod tests {
             let ddp_from_dp = (kp.dp - km.dp) / (2.0 * h);
             assert!((ddp_from_dp - k.ddp).norm() < 1e-8);
         }
+    }
+
+    #[test]
+    fn the_table_matches_the_closed_form() {
+        let leg = leg();
+        let table = LinkageTable::new(leg).unwrap();
+        let (mut ep, mut edp, mut ee, mut ed) = (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64);
+        for i in 0..20_000 {
+            // Angles over several turns either way, as unwrapped crank angles are.
+            let th = -40.0 + i as f64 * 0.004_123;
+            let (k, m) = (leg.eval(th).unwrap(), table.motion(th));
+            ep = ep.max((k.p - m.p).norm());
+            edp = edp.max((k.dp - m.dp).norm());
+            ee = ee.max((k.e - m.e).norm());
+            ed = ed.max((k.dphi - m.dphi).abs());
+        }
+        assert!(ep < 1e-10 && edp < 1e-9 && ee < 1e-9 && ed < 1e-8, "{ep:e} {edp:e} {ee:e} {ed:e}");
+        // Exact at the nodes.
+        let node = 7.0 * std::f64::consts::TAU / LinkageTable::NODES as f64;
+        assert!((table.motion(node).p - leg.eval(node).unwrap().p).norm() < 1e-15);
     }
 
     #[test]

@@ -18,6 +18,18 @@ pub fn dir_perp(a: Real) -> Vec2 {
     Vec2::new(-a.sin(), a.cos())
 }
 
+/// `v` rotated by +90°: (−v.y, v.x) (`perp(dir(a)) = dir_perp(a)`).
+#[inline]
+pub fn perp(v: Vec2) -> Vec2 {
+    Vec2::new(-v.y, v.x)
+}
+
+/// `v` rotated by the angle whose (sin, cos) is `sc`.
+#[inline]
+pub fn rotate(v: Vec2, sc: (Real, Real)) -> Vec2 {
+    Vec2::new(v.x * sc.1 - v.y * sc.0, v.x * sc.0 + v.y * sc.1)
+}
+
 /// z-component of the planar cross product `a × b`.
 #[inline]
 pub fn cross(a: Vec2, b: Vec2) -> Real {

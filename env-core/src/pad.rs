@@ -7,7 +7,7 @@
 //! contact angle θ_ct = −(φ + c_θ θ_t) measured below the horizontal (the paper's
 //! θ_ct = π − θ_leg − θ_e with θ_leg = π + φ).
 
-use crate::math::{cross, dir, dir_perp, Real, Vec2};
+use crate::math::{cross, dir, perp, Real, Vec2};
 use crate::params::Params;
 
 /// Constants of one PRBM pad, derived once from [`Params`].
@@ -75,12 +75,18 @@ impl Pad {
         theta_t: Real,
         dtheta_t: Real,
     ) -> PadPoints {
+        self.points_dir(p, vp, dir(phi), dphi, dir(phi + theta_t), dtheta_t)
+    }
+
+    /// [`Pad::points`] from the unit vectors `e0` = e(φ) and `e1` = e(φ + θ_t) (no trigonometry).
+    #[inline]
+    pub fn points_dir(&self, p: Vec2, vp: Vec2, e0: Vec2, dphi: Real, e1: Vec2, dtheta_t: Real) -> PadPoints {
         let stub = (1.0 - self.gamma) * self.r_l;
         let link = self.gamma * self.r_l;
-        let q = p + dir(phi) * stub;
-        let vq = vp + dir_perp(phi) * (stub * dphi);
-        let t = q + dir(phi + theta_t) * link;
-        let vt = vq + dir_perp(phi + theta_t) * (link * (dphi + dtheta_t));
+        let q = p + e0 * stub;
+        let vq = vp + perp(e0) * (stub * dphi);
+        let t = q + e1 * link;
+        let vt = vq + perp(e1) * (link * (dphi + dtheta_t));
         PadPoints { p: (p, vp), q: (q, vq), t: (t, vt) }
     }
 
@@ -97,6 +103,32 @@ impl Pad {
             + weight
             + self.fold_torque(theta_t, dtheta_t);
         torque / self.inertia_eff
+    }
+
+    /// The exact flow over `tau` seconds of the pad's linear part, θ̈_t = −(K_t θ_t + K_d θ̇_t)/𝓘:
+    /// the matrix exp(τ L), L = [[0, 1], [−K_t/𝓘, −K_d/𝓘]], mapping (θ_t, θ̇_t) at t to t + τ.
+    /// For a 2×2 matrix A = τL with trace T and determinant D, s² = T²/4 − D:
+    /// exp(A) = e^{T/2} (cosh s · I + sinh(s)/s · (A − T/2 · I)) (cos and sin for s² < 0).
+    pub fn linear_flow(&self, tau: Real) -> [[Real; 2]; 2] {
+        let (k, c) = (self.k_t / self.inertia_eff * tau * tau, self.k_d / self.inertia_eff * tau);
+        // A = [[0, τ], [−k/τ, −c]] in terms of the scaled k = K_t τ²/𝓘, c = K_d τ/𝓘.
+        let half_t = -0.5 * c;
+        let s2 = half_t * half_t - k;
+        let (ch, sh) = if s2 > 1e-12 {
+            // e^{T/2} cosh s and e^{T/2} sinh(s)/s without overflow.
+            let s = s2.sqrt();
+            let (ep, em) = ((half_t + s).exp(), (half_t - s).exp());
+            (0.5 * (ep + em), 0.5 * (ep - em) / s)
+        } else if s2 < -1e-12 {
+            let w = (-s2).sqrt();
+            let e = half_t.exp();
+            (e * w.cos(), e * w.sin() / w)
+        } else {
+            let e = half_t.exp();
+            (e * (1.0 + 0.5 * s2), e * (1.0 + s2 / 6.0))
+        };
+        // A − T/2 I = [[c/2, τ], [−k/τ, −c/2]].
+        [[ch + sh * 0.5 * c, sh * tau], [-sh * k / tau, ch - sh * 0.5 * c]]
     }
 
     /// End-stop torque beyond |θ_t| > fold limit (N m): a one-sided spring-damper that only
@@ -157,6 +189,34 @@ mod tests {
         let theta = 0.1;
         let f = pad.k_t * theta / (pad.gamma * pad.r_l * (-0.2f64 + theta).cos());
         assert!(pad.angular_accel(-0.2, theta, 0.0, Vec2::new(0.0, f)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_linear_flow_is_the_free_pad_integrated() {
+        // Against RK4 at a fine step on the free, linear pad, for an overdamped, a critically
+        // damped-ish and an underdamped pad.
+        for (ei, k_d) in [(1.22e-3, 0.003), (1.0, 0.003), (1.22e-3, 1e-5), (6e-3, 0.0)] {
+            let pad = Pad::new(&Params { ei, k_d, ..Params::default() });
+            let f = |x: [f64; 2]| [x[1], -(pad.k_t * x[0] + pad.k_d * x[1]) / pad.inertia_eff];
+            let (tau, n) = (7e-4, 70_000);
+            let h = tau / n as f64;
+            let mut x = [0.3, -20.0];
+            for _ in 0..n {
+                let k1 = f(x);
+                let k2 = f([x[0] + 0.5 * h * k1[0], x[1] + 0.5 * h * k1[1]]);
+                let k3 = f([x[0] + 0.5 * h * k2[0], x[1] + 0.5 * h * k2[1]]);
+                let k4 = f([x[0] + h * k3[0], x[1] + h * k3[1]]);
+                for i in 0..2 {
+                    x[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+                }
+            }
+            let e = pad.linear_flow(tau);
+            let y = [e[0][0] * 0.3 + e[0][1] * -20.0, e[1][0] * 0.3 + e[1][1] * -20.0];
+            assert!(
+                (y[0] - x[0]).abs() < 1e-9 && (y[1] - x[1]).abs() < 1e-6 * (1.0 + x[1].abs()),
+                "EI {ei} K_d {k_d}: {y:?} vs {x:?}"
+            );
+        }
     }
 
     #[test]

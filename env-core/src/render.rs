@@ -151,7 +151,7 @@ mod tests {
 
     fn running_robot() -> (RobotEnv, RobotState) {
         // A control step that does not divide the 0.1 s crank period (no stroboscope).
-        let config = EnvConfig { terrain: TerrainPreset::Water, control_dt: 0.007, ..EnvConfig::default() };
+        let config = EnvConfig { terrain: TerrainPreset::Water, control_dt: 0.0075, ..EnvConfig::default() };
         let env = RobotEnv::new(config).unwrap();
         let mut state = env.reset(Rng::new(3)).unwrap();
         let mut obs = [0.0f32; OBS_DIM];

@@ -19,9 +19,9 @@
 
 use crate::contact::normal_force;
 use crate::error::ModelError;
-use crate::integrator::{rk4_step_with_k1, OdeSystem};
-use crate::linkage::Linkage;
-use crate::math::{cross, dir, dir_perp, Mat3, Quat, Real, Vec2, Vec3};
+use crate::integrator::{lawson_rk4_step_with_k1, OdeSystem};
+use crate::linkage::{LegMotion, Linkage, LinkageTable};
+use crate::math::{cross, perp, rotate, Mat3, Quat, Real, Vec2, Vec3};
 use crate::motor::{Crank, PhaseController};
 use crate::pad::Pad;
 use crate::params::Params;
@@ -171,6 +171,8 @@ pub struct StepReport {
 pub struct SpatialModel {
     params: Params,
     linkage: Linkage,
+    /// The linkage tabulated (shared between models with the same legs).
+    table: LinkageTable,
     pad: Pad,
     water: Water,
     controller: PhaseController,
@@ -190,6 +192,40 @@ struct Stage<'a> {
     cranks: [Crank; LEGS],
     t0: Real,
     cavities: [Cavity; PADS],
+    /// The legs' kinematics at the RK4 stage times t0, t0 + dt/2, t0 + dt (the two middle
+    /// stages share theirs), when the stage steps; computed on demand otherwise.
+    legs: Option<([Real; 3], [[LegMotion; LEGS]; 3])>,
+    /// Leave the pads' linear spring–damper out of the derivative (the step applies its exact
+    /// flow: Lawson RK4); `false` gives the whole derivative.
+    split: bool,
+}
+
+impl Stage<'_> {
+    /// Leg `leg`'s crank speed ψ̇ (rad/s) and motion at time `t`.
+    #[inline]
+    fn leg_at(&self, leg: usize, t: Real) -> (Real, LegMotion) {
+        let (psi, dpsi) = self.cranks[leg].at(t - self.t0);
+        if let Some((times, kin)) = &self.legs {
+            for (i, &ti) in times.iter().enumerate() {
+                if ti == t {
+                    return (dpsi, kin[i][leg]);
+                }
+            }
+        }
+        (dpsi, self.model.table.motion(-psi))
+    }
+
+    /// Precompute the legs' motion at the RK4 stage times of a step of `dt`.
+    fn cache_legs(&mut self, dt: Real) {
+        let times = [self.t0, self.t0 + 0.5 * dt, self.t0 + dt];
+        let mut kin = [[LegMotion::default(); LEGS]; 3];
+        for (i, &t) in times.iter().enumerate() {
+            for (leg, k) in kin[i].iter_mut().enumerate() {
+                *k = self.leg_at(leg, t).1;
+            }
+        }
+        self.legs = Some((times, kin));
+    }
 }
 
 /// Evaluation output: derivative, and the report and wetness for the step's start.
@@ -233,27 +269,21 @@ pub struct AppliedForce {
 /// Receives each force of an evaluation: nothing while stepping (`()`, compiled away), a list
 /// for [`SpatialModel::applied_forces`].
 trait ForceSink {
-    fn push(&mut self, site: ForceSite, surface: Surface, point: Vec3, force: Vec3);
+    /// Force `f_b` at body point `r_b`, both in the frame of a body at `pos` turned by `rot`.
+    fn push(&mut self, site: ForceSite, surface: Surface, pos: Vec3, rot: &Mat3, r_b: Vec3, f_b: Vec3);
 }
 
 impl ForceSink for () {
     #[inline(always)]
-    fn push(&mut self, _: ForceSite, _: Surface, _: Vec3, _: Vec3) {}
+    fn push(&mut self, _: ForceSite, _: Surface, _: Vec3, _: &Mat3, _: Vec3, _: Vec3) {}
 }
 
 impl ForceSink for Vec<AppliedForce> {
-    fn push(&mut self, site: ForceSite, surface: Surface, point: Vec3, force: Vec3) {
-        if force != Vec3::zeros() {
-            self.push(AppliedForce { site, surface, point, force });
+    fn push(&mut self, site: ForceSite, surface: Surface, pos: Vec3, rot: &Mat3, r_b: Vec3, f_b: Vec3) {
+        if f_b != Vec3::zeros() {
+            self.push(AppliedForce { site, surface, point: pos + rot * r_b, force: rot * f_b });
         }
     }
-}
-
-/// A point on the body: world position and velocity from its body-frame position and
-/// body-frame velocity relative to the body.
-#[inline]
-fn world_point(pos: Vec3, vel: Vec3, rot: &Mat3, omega: Vec3, r_b: Vec3, v_rel_b: Vec3) -> (Vec3, Vec3) {
-    (pos + rot * r_b, vel + rot * (omega.cross(&r_b) + v_rel_b))
 }
 
 /// Leg-plane (x forward, y up) vector to the body frame at lateral offset `y`.
@@ -309,7 +339,6 @@ impl Stage<'_> {
         let m = self.model;
         let par = &m.params;
         let pad = &m.pad;
-        let tau = t - self.t0;
         let pos = Vec3::new(x[0], x[1], x[2]);
         let vel = Vec3::new(x[7], x[8], x[9]);
         let omega = Vec3::new(x[10], x[11], x[12]);
@@ -317,37 +346,46 @@ impl Stage<'_> {
         let rot = q.to_rotation_matrix().into_inner();
         let rot_t = rot.transpose();
         let g_body = rot_t * Vec3::new(0.0, 0.0, -par.gravity);
+        // Forces are summed in the body frame; points move with body-frame velocity
+        // v_b = Rᵀ v + ω × r_b + v_rel. Rows of R give a body vector's world x and z.
+        let vel_b = rot_t * vel;
+        let row_x = Vec3::new(rot[(0, 0)], rot[(0, 1)], rot[(0, 2)]);
+        let row_z = Vec3::new(rot[(2, 0)], rot[(2, 1)], rot[(2, 2)]);
+        let height = |r_b: Vec3| pos.z + row_z.dot(&r_b);
+        let world_x = |r_b: Vec3| pos.x + row_x.dot(&r_b);
+        let point_vel = |r_b: Vec3, v_rel_b: Vec3| vel_b + omega.cross(&r_b) + v_rel_b;
 
         let mut out = Eval::default();
-        let mut force = Vec3::zeros(); // world
-        let mut torque = Vec3::zeros(); // body, about the COM
+        let mut force = Vec3::zeros(); // body frame
+        let mut torque = Vec3::zeros(); // body frame, about the COM
         let mut apply =
-            |at: (ForceSite, Surface), f_w: Vec3, r_b: Vec3, force: &mut Vec3, torque: &mut Vec3| {
-                *force += f_w;
-                *torque += r_b.cross(&(rot_t * f_w));
-                sink.push(at.0, at.1, pos + rot * r_b, f_w);
+            |at: (ForceSite, Surface), f_b: Vec3, r_b: Vec3, force: &mut Vec3, torque: &mut Vec3| {
+                *force += f_b;
+                *torque += r_b.cross(&f_b);
+                sink.push(at.0, at.1, pos, &rot, r_b, f_b);
             };
+        // Ground force on a body point (regularised friction needs the world velocity).
+        let ground = |r_b: Vec3, v_b: Vec3, stiffness: Real| {
+            let p_w = pos + rot * r_b;
+            rot_t * self.ground_force(p_w, rot * v_b, stiffness)
+        };
 
         let has_ground = self.terrain.segments().iter().any(|seg| seg.surface == Surface::Ground);
         for leg in 0..LEGS {
-            let (psi, dpsi) = self.cranks[leg].at(tau);
-            let k = match m.linkage.eval(-psi) {
-                Ok(k) => k,
-                Err(_) => {
-                    out.deriv = [Real::NAN; STATE_LEN];
-                    return out;
-                }
-            };
+            let (dpsi, k) = self.leg_at(leg, t);
             let hip = m.hips[leg];
             let (theta, dtheta) = (x[idx::THETA + leg], x[idx::DTHETA + leg]);
             // dθ2/dt = −ψ̇.
             let dphi = -dpsi * k.dphi;
-            let pts = pad.points(k.p, -k.dp * dpsi, k.phi, dphi, theta, dtheta);
+            // e(φ) and e(φ + θ_t) and their perpendiculars, one sin/cos per leg.
+            let e0 = k.e;
+            let e1 = rotate(e0, theta.sin_cos());
+            let (n0, n1) = (perp(e0), perp(e1));
+            let pts = pad.points_dir(k.p, -k.dp * dpsi, e0, dphi, e1, dtheta);
             // ∂r/∂θ2 at fixed θ_t: the virtual displacements for the crank torque.
-            let jac = pad.points(k.p, k.dp, k.phi, k.dphi, theta, 0.0);
+            let jac = pad.points_dir(k.p, k.dp, e0, k.dphi, e1, 0.0);
             let to_body = |p2: Vec2| hip + body_of(p2, 0.0);
-            let joint_w = pos + rot * to_body(pts.p.0);
-            let surface = self.terrain.surface_at(joint_w.x);
+            let surface = self.terrain.surface_at(world_x(to_body(pts.p.0)));
             out.report.surface[leg] = Some(surface);
             let mut f_tip_leg = Vec2::zeros(); // on the tip, leg plane (x, up)
             let mut extra_pad_torque = 0.0;
@@ -355,113 +393,114 @@ impl Stage<'_> {
             // Ground contact is evaluated at each point's own x (zero over water), so a pad that
             // reaches across a bank meets it; water acts on the samples over water of a leg whose
             // foot joint is over water.
-            {
-                if has_ground {
-                    let points = [(pts.t, jac.t.1), (pts.q, jac.q.1), (pts.p, jac.p.1)];
-                    for (i, &((p2, v2), j2)) in points.iter().enumerate() {
-                        let r_b = to_body(p2);
-                        let (p_w, v_w) = world_point(pos, vel, &rot, omega, r_b, body_of(v2, 0.0));
-                        let stiffness =
-                            if i == 0 { par.contact_a } else { par.contact_a * par.joint_contact };
-                        let f_w = self.ground_force(p_w, v_w, stiffness);
-                        if f_w.z > 0.0 {
-                            out.report.contact[leg] = true;
-                        }
-                        apply((ForceSite::Leg(leg), surface), f_w, r_b, &mut force, &mut torque);
-                        let f_b = rot_t * f_w;
-                        let f2 = Vec2::new(f_b.x, f_b.z);
-                        crank_torque += f2.dot(&j2);
-                        if i == 0 {
-                            f_tip_leg = f2;
-                        }
+            if has_ground {
+                let points = [(pts.t, jac.t.1), (pts.q, jac.q.1), (pts.p, jac.p.1)];
+                for (i, &((p2, v2), j2)) in points.iter().enumerate() {
+                    let r_b = to_body(p2);
+                    if height(r_b) >= 0.0 {
+                        continue; // above the surface: no ground force
                     }
-                }
-                if surface == Surface::Water {
-                    let water = &m.water;
-                    let open = self.cavities[leg].is_open();
-                    let (q2, vq2) = pts.q;
-                    let (p2, vp2) = pts.p;
-                    let (e0, e1) = (dir(k.phi), dir(k.phi + theta));
-                    let (w0, w1) = (dir_perp(k.phi) * dphi, dir_perp(k.phi + theta) * (dphi + dtheta));
-                    let (j0, j1) = (dir_perp(k.phi) * k.dphi, dir_perp(k.phi + theta) * k.dphi);
-                    let (n0, n1) = (dir_perp(k.phi), dir_perp(k.phi + theta));
-                    let mut deepest: Real = 0.0;
-                    for &(along, area) in water.samples() {
-                        let (s2, v2, jj, n2, lever) = if along < water.stub() {
-                            (p2 + e0 * along, vp2 + w0 * along, k.dp + j0 * along, n0, None)
-                        } else {
-                            let l = along - water.stub();
-                            (q2 + e1 * l, vq2 + w1 * l, jac.q.1 + j1 * l, n1, Some(e1 * l))
-                        };
-                        let r_b = to_body(s2);
-                        let (p_w, v_w) = world_point(pos, vel, &rot, omega, r_b, body_of(v2, 0.0));
-                        let depth = -p_w.z;
-                        if depth <= 0.0 || self.terrain.surface_at(p_w.x) != Surface::Water {
-                            continue;
-                        }
-                        out.wet[leg] = true;
-                        deepest = deepest.max(depth);
-                        // The pad's own normal (bottom → top face), as in the planar model.
-                        let n_w = rot * body_of(n2, 0.0);
-                        let push = water.sample_push(depth, v_w.dot(&n_w), v_w.z, area, open);
-                        let f_w = n_w * push;
-                        out.report.lift += f_w.z;
-                        apply((ForceSite::Leg(leg), surface), f_w, r_b, &mut force, &mut torque);
-                        let f_b = rot_t * f_w;
-                        let f2 = Vec2::new(f_b.x, f_b.z);
-                        crank_torque += f2.dot(&jj);
-                        if let Some(arm) = lever {
-                            extra_pad_torque += cross(arm, f2);
-                        }
+                    let stiffness = if i == 0 { par.contact_a } else { par.contact_a * par.joint_contact };
+                    let f_b = ground(r_b, point_vel(r_b, body_of(v2, 0.0)), stiffness);
+                    if row_z.dot(&f_b) > 0.0 {
+                        out.report.contact[leg] = true;
                     }
-                    if out.wet[leg] && open && deepest < 0.5 * water.r_f() {
-                        let centre = 0.5 * pad.gamma * pad.r_l;
-                        let r2 = q2 + e1 * centre;
-                        let r_b = to_body(r2);
-                        let (_, v_w) =
-                            world_point(pos, vel, &rot, omega, r_b, body_of(vq2 + w1 * centre, 0.0));
-                        let n_w = rot * body_of(n1, 0.0);
-                        let f_w = n_w * water.slap_push(v_w.dot(&n_w));
-                        out.report.lift += f_w.z;
-                        apply((ForceSite::Leg(leg), surface), f_w, r_b, &mut force, &mut torque);
-                        let f_b = rot_t * f_w;
-                        let f2 = Vec2::new(f_b.x, f_b.z);
-                        crank_torque += f2.dot(&(jac.q.1 + j1 * centre));
-                        extra_pad_torque += cross(e1 * centre, f2);
+                    apply((ForceSite::Leg(leg), surface), f_b, r_b, &mut force, &mut torque);
+                    let f2 = Vec2::new(f_b.x, f_b.z);
+                    crank_torque += f2.dot(&j2);
+                    if i == 0 {
+                        f_tip_leg = f2;
                     }
-                    out.report.contact[leg] |= out.wet[leg];
                 }
             }
+            if surface == Surface::Water {
+                let water = &m.water;
+                let open = self.cavities[leg].is_open_at(t, water.t_seal);
+                let (q2, vq2) = pts.q;
+                let (p2, vp2) = pts.p;
+                let (w0, w1) = (n0 * dphi, n1 * (dphi + dtheta));
+                let (j0, j1) = (n0 * k.dphi, n1 * k.dphi);
+                let mut deepest: Real = 0.0;
+                for &(along, area) in water.samples() {
+                    let stub = along < water.stub();
+                    let l = along - water.stub();
+                    let r_b = to_body(if stub { p2 + e0 * along } else { q2 + e1 * l });
+                    let depth = -height(r_b);
+                    if depth <= 0.0 || self.terrain.surface_at(world_x(r_b)) != Surface::Water {
+                        continue; // a dry sample
+                    }
+                    let (v2, jj, n2, lever) = if stub {
+                        (vp2 + w0 * along, k.dp + j0 * along, n0, None)
+                    } else {
+                        (vq2 + w1 * l, jac.q.1 + j1 * l, n1, Some(e1 * l))
+                    };
+                    let v_b = point_vel(r_b, body_of(v2, 0.0));
+                    out.wet[leg] = true;
+                    deepest = deepest.max(depth);
+                    // The pad's own normal (bottom → top face), as in the planar model.
+                    let n_b = body_of(n2, 0.0);
+                    let push = water.sample_push(depth, v_b.dot(&n_b), row_z.dot(&v_b), area, open);
+                    let f_b = n_b * push;
+                    out.report.lift += row_z.dot(&f_b);
+                    apply((ForceSite::Leg(leg), surface), f_b, r_b, &mut force, &mut torque);
+                    let f2 = n2 * push;
+                    crank_torque += f2.dot(&jj);
+                    if let Some(arm) = lever {
+                        extra_pad_torque += cross(arm, f2);
+                    }
+                }
+                if out.wet[leg] && open && deepest < 0.5 * water.r_f() {
+                    let centre = 0.5 * pad.gamma * pad.r_l;
+                    let r_b = to_body(q2 + e1 * centre);
+                    let v_b = point_vel(r_b, body_of(vq2 + w1 * centre, 0.0));
+                    let n_b = body_of(n1, 0.0);
+                    let push = water.slap_push(v_b.dot(&n_b));
+                    let f_b = n_b * push;
+                    out.report.lift += row_z.dot(&f_b);
+                    apply((ForceSite::Leg(leg), surface), f_b, r_b, &mut force, &mut torque);
+                    let f2 = n1 * push;
+                    crank_torque += f2.dot(&(jac.q.1 + j1 * centre));
+                    extra_pad_torque += cross(e1 * centre, f2);
+                }
+                out.report.contact[leg] |= out.wet[leg];
+            }
             // Pad equation (Eq. 11, MODEL §3) in the leg plane, with gravity in the body frame.
-            let e = dir(k.phi + theta);
+            let e = e1;
             let weight = pad.gamma * par.pad_mass * par.r_c * cross(e, Vec2::new(g_body.x, g_body.z));
             let moment = -pad.k_t * theta - pad.k_d * dtheta
                 + pad.gamma * pad.r_l * cross(e, f_tip_leg)
                 + extra_pad_torque
                 + weight
                 + pad.fold_torque(theta, dtheta);
-            out.deriv[idx::THETA + leg] = dtheta;
-            out.deriv[idx::DTHETA + leg] = moment / pad.inertia_eff;
+            if self.split {
+                out.deriv[idx::DTHETA + leg] =
+                    (moment + pad.k_t * theta + pad.k_d * dtheta) / pad.inertia_eff;
+            } else {
+                out.deriv[idx::THETA + leg] = dtheta;
+                out.deriv[idx::DTHETA + leg] = moment / pad.inertia_eff;
+            }
             out.report.torque[leg] = crank_torque;
             out.report.power[leg] = crank_torque * dpsi;
         }
 
         if m.options.tail {
             let r_b = m.tail_tip;
-            let (p_w, v_w) = world_point(pos, vel, &rot, omega, r_b, Vec3::zeros());
-            match self.terrain.surface_at(p_w.x) {
-                Surface::Ground => {
-                    let f_w = self.ground_force(p_w, v_w, par.contact_a);
-                    apply((ForceSite::Tail, Surface::Ground), f_w, r_b, &mut force, &mut torque);
-                }
-                Surface::Water => {
-                    let depth = -p_w.z;
-                    if depth > 0.0 {
+            let depth = -height(r_b);
+            if depth > 0.0 {
+                let v_b = point_vel(r_b, Vec3::zeros());
+                match self.terrain.surface_at(world_x(r_b)) {
+                    Surface::Ground => {
+                        let f_b = ground(r_b, v_b, par.contact_a);
+                        apply((ForceSite::Tail, Surface::Ground), f_b, r_b, &mut force, &mut torque);
+                    }
+                    Surface::Water => {
                         out.wet[LEGS] = true;
-                        let push = m.water.sample_push(depth, v_w.z, v_w.z, m.tail_area, true);
-                        let f_w = Vec3::new(0.0, 0.0, push);
+                        let v_up = row_z.dot(&v_b);
+                        let push = m.water.sample_push(depth, v_up, v_up, m.tail_area, true);
+                        // Vertical in the world.
+                        let f_b = row_z * push;
                         out.report.lift += push;
-                        apply((ForceSite::Tail, Surface::Water), f_w, r_b, &mut force, &mut torque);
+                        apply((ForceSite::Tail, Surface::Water), f_b, r_b, &mut force, &mut torque);
                     }
                 }
             }
@@ -469,17 +508,19 @@ impl Stage<'_> {
 
         if m.options.body_contact {
             for &r_b in &m.corners {
-                let (p_w, v_w) = world_point(pos, vel, &rot, omega, r_b, Vec3::zeros());
-                if p_w.z < 0.0 && self.terrain.surface_at(p_w.x) == Surface::Ground {
-                    let f_w = self.ground_force(p_w, v_w, par.contact_a);
-                    apply((ForceSite::Body, Surface::Ground), f_w, r_b, &mut force, &mut torque);
+                if height(r_b) >= 0.0 || self.terrain.surface_at(world_x(r_b)) != Surface::Ground {
+                    continue;
                 }
+                let f_b = ground(r_b, point_vel(r_b, Vec3::zeros()), par.contact_a);
+                apply((ForceSite::Body, Surface::Ground), f_b, r_b, &mut force, &mut torque);
             }
         }
+        let mut force = rot * force; // world
         if self.terrain.surface_at(pos.x) == Surface::Water {
             let (f, depth) = m.water.body_force(pos.z, Vec2::new(vel.x, vel.z));
-            force += Vec3::new(f.x, 0.0, f.y);
-            sink.push(ForceSite::Body, Surface::Water, pos, Vec3::new(f.x, 0.0, f.y));
+            let f_w = Vec3::new(f.x, 0.0, f.y);
+            force += f_w;
+            sink.push(ForceSite::Body, Surface::Water, pos, &rot, Vec3::zeros(), rot_t * f_w);
             out.report.body_depth = depth;
         }
 
@@ -514,6 +555,20 @@ impl Stage<'_> {
 impl SpatialModel {
     /// A spatial robot with `params` (validated) and `options`.
     pub fn new(params: Params, options: SpatialOptions) -> Result<Self, ModelError> {
+        Self::build(params, options, None)
+    }
+
+    /// A robot like this one with other `params` (validated): the linkage table is shared when
+    /// the legs are the same (no allocation then — how randomised episodes rebuild the model).
+    pub fn with_params(&self, params: Params) -> Result<Self, ModelError> {
+        Self::build(params, self.options, Some(&self.table))
+    }
+
+    fn build(
+        params: Params,
+        options: SpatialOptions,
+        reuse: Option<&LinkageTable>,
+    ) -> Result<Self, ModelError> {
         params.validate()?;
         let p = &params;
         let half_w = 0.5 * p.robot_width;
@@ -532,8 +587,14 @@ impl SpatialModel {
             let z = if i & 4 == 0 { 0.5 * p.robot_height } else { -0.5 * p.robot_height };
             *c = Vec3::new(x, y, z);
         }
+        let linkage = Linkage::new(p);
+        let table = match reuse {
+            Some(t) if *t.linkage() == linkage => t.clone(),
+            _ => LinkageTable::new(linkage)?,
+        };
         Ok(Self {
-            linkage: Linkage::new(p),
+            linkage,
+            table,
             pad: Pad::new(p),
             water: Water::new(p),
             controller: PhaseController::new(p),
@@ -638,21 +699,47 @@ impl SpatialModel {
         for (i, crank) in cranks.iter_mut().enumerate() {
             self.controller.plan(crank, state.ref_phase + command.offset(i), w, dt);
         }
-        let mut stage = Stage { model: self, terrain, cranks, t0: state.t, cavities: state.cavities };
+        let mut stage = Stage {
+            model: self,
+            terrain,
+            cranks,
+            t0: state.t,
+            cavities: state.cavities,
+            legs: None,
+            split: true,
+        };
+        stage.cache_legs(dt);
         let mut ev = stage.eval(state.t, &state.x);
         let mut changed = false;
         for (cavity, &wet) in stage.cavities.iter_mut().zip(&ev.wet) {
-            let next = cavity.advance(wet, state.t, self.water.t_seal);
+            // A pad found wet at the step's start entered during the step before: date the entry
+            // at that step's middle (unbiased), not at its end.
+            let next = match cavity.advance(wet, state.t, self.water.t_seal) {
+                Cavity::Open { since } if *cavity == Cavity::Dry => Cavity::Open { since: since - 0.5 * dt },
+                other => other,
+            };
             changed |= next != *cavity;
             *cavity = next;
         }
         if changed {
             ev = stage.eval(state.t, &state.x);
         }
-        let mut x = rk4_step_with_k1(&stage, state.t, &state.x, &ev.deriv, dt);
-        let n = (x[3] * x[3] + x[4] * x[4] + x[5] * x[5] + x[6] * x[6]).sqrt();
+        // Lawson RK4: the pads' linear spring–damper (the stiffest term: K_d/𝓘 ≈ 2.7e3 s⁻¹ holds
+        // plain RK4 below ~0.5 ms) by its exact flow, the rest by RK4.
+        let e = self.pad.linear_flow(0.5 * dt);
+        let flow = |x: &[Real; STATE_LEN]| {
+            let mut y = *x;
+            for leg in 0..LEGS {
+                let (th, w) = (x[idx::THETA + leg], x[idx::DTHETA + leg]);
+                y[idx::THETA + leg] = e[0][0] * th + e[0][1] * w;
+                y[idx::DTHETA + leg] = e[1][0] * th + e[1][1] * w;
+            }
+            y
+        };
+        let mut x = lawson_rk4_step_with_k1(&stage, state.t, &state.x, &ev.deriv, dt, flow);
+        let inv_n = 1.0 / (x[3] * x[3] + x[4] * x[4] + x[5] * x[5] + x[6] * x[6]).sqrt();
         for v in &mut x[3..7] {
-            *v /= n;
+            *v *= inv_n;
         }
         if let Some(i) = x.iter().position(|v| !v.is_finite()) {
             return Err(ModelError::Diverged { t: state.t + dt, what: format!("spatial state[{i}]") });
@@ -688,8 +775,15 @@ impl SpatialModel {
     /// angle and speed, cavities as stored). Zero forces are left out. For rendering and
     /// inspection; [`SpatialModel::step`] does not call it.
     pub fn applied_forces(&self, terrain: &Terrain, state: &SpatialState) -> Vec<AppliedForce> {
-        let stage =
-            Stage { model: self, terrain, cranks: state.cranks, t0: state.t, cavities: state.cavities };
+        let stage = Stage {
+            model: self,
+            terrain,
+            cranks: state.cranks,
+            t0: state.t,
+            cavities: state.cavities,
+            legs: None,
+            split: false,
+        };
         let mut forces = Vec::new();
         stage.eval_with(state.t, &state.x, &mut forces);
         forces
@@ -718,6 +812,8 @@ mod tests {
             cranks: [Crank::default(); LEGS],
             t0: 0.0,
             cavities: [Cavity::Dry; PADS],
+            legs: None,
+            split: false,
         };
         let a = m.params().contact_a;
         // 2 mm into the bank, 20 mm below its top: pushed back out toward the water.

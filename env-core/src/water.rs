@@ -65,6 +65,18 @@ impl Cavity {
         !matches!(self, Cavity::Sealed)
     }
 
+    /// [`Cavity::is_open`] at time `t` within a step: an open cavity seals at exactly
+    /// `since + t_seal`, not at the next step's start (which would hold it open up to a step
+    /// too long — a bias that grows with the step).
+    #[inline]
+    pub fn is_open_at(self, t: Real, t_seal: Real) -> bool {
+        match self {
+            Cavity::Sealed => false,
+            Cavity::Open { since } => t - since < t_seal,
+            Cavity::Dry => true,
+        }
+    }
+
     /// Small integer code: 0 dry, 1 open, 2 sealed.
     pub fn code(self) -> u8 {
         match self {

@@ -54,10 +54,12 @@ fn random_actions_never_give_non_finite_outputs() {
 
 #[test]
 fn a_blown_up_robot_is_terminated_as_diverged() {
-    // EI = 1000 N m²: the pad's natural frequency √(K_t / I_eff) ≈ 2e5 rad/s is far beyond
-    // RK4's reach at dt = 2e-4 s (stable for ω dt < 2.8), so the pad deflection explodes.
+    // A contact law 4e7 times stiffer (a = 1e16 N/m³): the loaded pad tip's contact frequency
+    // √(3 a δ² γ² r_l² / 𝓘_eff) ≈ 2e4 rad/s is far beyond RK4's reach at dt = 6.25e-4 s (stable
+    // for ω dt < 2.8; the step treats only the pad's own spring and damper exactly), so the
+    // motion explodes.
     let mut config = EnvConfig { terrain: TerrainPreset::Ground, ..EnvConfig::default() };
-    config.params.ei = 1e3;
+    config.params.contact_a = 1e16;
     // Never "flipped" (|roll| ≤ π and |pitch| ≤ π/2 always), so that it runs until it diverges.
     config.termination.max_roll = std::f64::consts::PI;
     config.termination.max_pitch = std::f64::consts::FRAC_PI_2;

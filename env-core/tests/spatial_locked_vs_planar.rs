@@ -5,7 +5,10 @@ use env_core::prelude::*;
 use env_core::spatial::{idx, Command, SpatialModel, SpatialOptions};
 
 fn compare(params: Params, freq_hz: f64) -> (f64, f64, f64) {
-    let config = PlanarConfig { running_freq_hz: freq_hz, duration_s: 1.0, ..PlanarConfig::default() };
+    // A step at which both schemes (RK4 for the planar model, Lawson RK4 for the spatial one) have
+    // converged: the 5 Hz case hops irregularly (joint contacts), so step-size differences grow.
+    let config =
+        PlanarConfig { running_freq_hz: freq_hz, duration_s: 1.0, dt_s: 5e-5, ..PlanarConfig::default() };
     let planar = PlanarModel::new(params.clone(), FrictionMode::Regularized).unwrap().run(&config).unwrap();
     let options = SpatialOptions { locked: true, tail: false, body_contact: false };
     let model = SpatialModel::new(params, options).unwrap();

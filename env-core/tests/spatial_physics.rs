@@ -1,6 +1,6 @@
 //! Physical invariants of the spatial robot: in flight linear and angular momentum evolve only by
 //! gravity; standing with the cranks still it comes to rest on its legs and tail without drift;
-//! dropped on its back it rests on the ground.
+//! dropped on its back it rests on the ground — at the environment's default physics step.
 
 use env_core::prelude::*;
 use env_core::spatial::{idx, Command, SpatialModel, SpatialOptions, SpatialState};
@@ -8,6 +8,10 @@ use nalgebra::{UnitQuaternion, Vector3};
 
 fn model() -> SpatialModel {
     SpatialModel::new(Params::default(), SpatialOptions::default()).unwrap()
+}
+
+fn default_dt() -> f64 {
+    EnvConfig::default().dt
 }
 
 fn run(m: &SpatialModel, s: &mut SpatialState, cmd: &Command, seconds: f64, dt: f64) {
@@ -38,15 +42,13 @@ fn in_flight_momentum_changes_only_by_gravity() {
     assert!(s.x[2] > 0.3, "still in the air");
 }
 
-#[test]
-fn standing_still_it_settles_on_legs_and_tail_without_drift() {
-    let m = model();
+fn settles_without_drift(m: &SpatialModel) {
     let cmd = Command::trot(0.0);
     let mut s = m.initial_state(&cmd, 0.0, 0.0, 0.005).unwrap();
-    let dt = 2e-4;
-    run(&m, &mut s, &cmd, 1.0, dt);
+    let dt = default_dt();
+    run(m, &mut s, &cmd, 1.0, dt);
     let settled = s.position();
-    run(&m, &mut s, &cmd, 2.0, dt);
+    run(m, &mut s, &cmd, 2.0, dt);
     let drift = (s.position() - settled).norm();
     assert!(drift < 1e-3, "drift {drift}");
     assert!(s.velocity().norm() < 1e-4 && s.omega().norm() < 1e-3, "at rest");
@@ -54,6 +56,21 @@ fn standing_still_it_settles_on_legs_and_tail_without_drift() {
     assert!(roll.abs() < 5f64.to_radians() && pitch.abs() < 10f64.to_radians(), "upright");
     // Upright on its feet: the body well above the ground.
     assert!(s.x[2] > 0.03, "height {}", s.x[2]);
+}
+
+#[test]
+fn standing_still_it_settles_on_legs_and_tail_without_drift() {
+    settles_without_drift(&model());
+}
+
+#[test]
+fn a_pad_damped_beyond_explicit_rk4s_reach_still_settles() {
+    // K_d = 0.01 N m s: K_d dt / 𝓘_eff ≈ 5.7 at the default step, twice plain RK4's stability
+    // limit (2.8); the step integrates the pad's spring and damper exactly (Lawson RK4).
+    let params = Params { k_d: 0.01, ..Params::default() };
+    let m = SpatialModel::new(params, SpatialOptions::default()).unwrap();
+    assert!(m.params().k_d / m.pad().inertia_eff * default_dt() > 5.0);
+    settles_without_drift(&m);
 }
 
 #[test]
@@ -65,7 +82,7 @@ fn dropped_on_its_back_it_rests_on_the_ground() {
     let q = flipped.quaternion();
     s.x[idx::QUAT..idx::QUAT + 4].copy_from_slice(&[q.i, q.j, q.k, q.w]);
     s.x[2] = 0.15;
-    run(&m, &mut s, &cmd, 2.0, 2e-4);
+    run(&m, &mut s, &cmd, 2.0, default_dt());
     let half = 0.5 * m.params().robot_height;
     assert!((s.x[2] - half).abs() < 3e-3, "rests on its back at {} (half height {half})", s.x[2]);
     assert!(s.velocity().norm() < 1e-3);

@@ -8,9 +8,9 @@
 //!
 //! let mut config = EnvConfig { terrain: TerrainPreset::mixed(), ..EnvConfig::default() };
 //! config.randomization.ei = Some(UniformRange::new(7.65e-4, 1.81e-3));
-//! assert_eq!(config.validate()?, 250); // physics steps per control step
+//! assert_eq!(config.validate()?, 80); // physics steps per control step
 //!
-//! config.control_dt = 0.0501; // not a whole number of 2e-4 s steps
+//! config.control_dt = 0.0501; // not a whole number of 6.25e-4 s steps
 //! assert!(config.validate().is_err());
 //! # Ok::<(), env_core::ModelError>(())
 //! ```
@@ -310,7 +310,10 @@ pub struct EnvConfig {
     pub terrain: TerrainPreset,
     /// Control step (s): one action is held this long (default: 0.05).
     pub control_dt: Real,
-    /// Physics step (s) (default: 2e-4, MODEL §10). `control_dt` must be a whole multiple of it
+    /// Physics step (s) (default: 6.25e-4, chosen by the spatial convergence study — README,
+    /// `cargo run --release -p env-core --example spatial_convergence`: gait statistics on water
+    /// within 2 % of a 50 µs reference; 2.5e-4 for 1 %). `control_dt` must be a whole multiple
+    /// of it
     /// (checked to 1e-9 relative after rounding).
     pub dt: Real,
     /// Reward weights.
@@ -339,7 +342,7 @@ impl Default for EnvConfig {
             options: SpatialOptions::default(),
             terrain: TerrainPreset::default(),
             control_dt: 0.05,
-            dt: 2e-4,
+            dt: 6.25e-4,
             reward: RewardWeights::default(),
             termination: Termination::default(),
             randomization: Randomization::default(),
@@ -426,13 +429,15 @@ mod tests {
     use super::*;
 
     #[test]
-    fn defaults_are_valid_with_250_physics_steps_per_action() {
-        assert_eq!(EnvConfig::default().validate().unwrap(), 250);
+    fn defaults_are_valid_with_80_physics_steps_per_action() {
+        assert_eq!(EnvConfig::default().validate().unwrap(), 80);
     }
 
     #[test]
     fn control_dt_is_rounded_to_whole_steps() {
         // 0.05 / 2e-4 is 249.99999999999997 in floating point: rounding accepts it.
+        let c = EnvConfig { dt: 2e-4, ..EnvConfig::default() };
+        assert_eq!(c.validate().unwrap(), 250);
         let c = EnvConfig { control_dt: 0.01, dt: 1e-3, ..EnvConfig::default() };
         assert_eq!(c.validate().unwrap(), 10);
         let c = EnvConfig { control_dt: 1e-4, ..EnvConfig::default() };

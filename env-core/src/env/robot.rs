@@ -37,7 +37,7 @@ use crate::env::reward::RewardTerms;
 use crate::error::ModelError;
 use crate::math::Real;
 use crate::rng::Rng;
-use crate::spatial::{idx, Command, SpatialModel, SpatialState, LEGS};
+use crate::spatial::{idx, Command, SpatialModel, SpatialState, LEGS, STATE_LEN};
 use crate::terrain::{Surface, Terrain};
 use nalgebra::UnitQuaternion;
 
@@ -206,7 +206,7 @@ impl RobotEnv {
         if c.randomization.is_enabled() {
             let mut params = c.params.clone();
             c.randomization.apply(&mut params, rng);
-            state.model = SpatialModel::new(params, c.options)?;
+            state.model = state.model.with_params(params)?;
         } else {
             // Same number of draws either way.
             c.randomization.apply(&mut c.params.clone(), rng);
@@ -273,7 +273,7 @@ impl RobotEnv {
         let c = &self.config;
         let (model, terrain) = (&state.model, &state.terrain);
         let physics = &mut state.physics;
-        let (max_roll, max_pitch) = (c.termination.max_roll, c.termination.max_pitch);
+        let (sin_pitch, cos_roll) = (c.termination.max_pitch.sin(), c.termination.max_roll.cos());
         let x_start = physics.x[idx::POS];
         let mut energy = 0.0;
         let mut contact = state.info.contact;
@@ -293,8 +293,7 @@ impl RobotEnv {
                     break;
                 }
             }
-            let (roll, pitch, _) = physics.orientation().euler_angles();
-            if roll.abs() > max_roll || pitch.abs() > max_pitch {
+            if tipped(&physics.x, sin_pitch, cos_roll) {
                 end = Some(EpisodeEnd::Flipped);
                 break;
             }
@@ -354,5 +353,41 @@ fn blank_info(body_surface: Surface) -> StepInfo {
         contact: [false; LEGS],
         steps: 0,
         end: None,
+    }
+}
+
+/// Whether the body at state `x` is past a roll or pitch limit, given sin(max pitch) and
+/// cos(max roll): |pitch| > max ⇔ |R₂₀| > sin max and |roll| > max ⇔ R₂₂ < cos max · hypot(R₂₁,
+/// R₂₂), with R = Rz(yaw) Ry(pitch) Rx(roll) — the Euler angles' test without atan2 and asin
+/// (it runs after every physics step).
+#[inline]
+fn tipped(x: &[Real; STATE_LEN], sin_max_pitch: Real, cos_max_roll: Real) -> bool {
+    let [qx, qy, qz, qw] = [x[idx::QUAT], x[idx::QUAT + 1], x[idx::QUAT + 2], x[idx::QUAT + 3]];
+    let r20 = 2.0 * (qx * qz - qw * qy);
+    let r21 = 2.0 * (qy * qz + qw * qx);
+    let r22 = 1.0 - 2.0 * (qx * qx + qy * qy);
+    r20.abs() > sin_max_pitch || r22 < cos_max_roll * r21.hypot(r22)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_tip_over_test_agrees_with_the_euler_angles() {
+        let mut rng = Rng::new(7);
+        let (max_roll, max_pitch) = (1.0_f64, 0.9_f64);
+        let mut both = [0usize; 2];
+        for _ in 0..20_000 {
+            let (r, p, y) = (rng.uniform(-3.1, 3.1), rng.uniform(-1.5, 1.5), rng.uniform(-3.1, 3.1));
+            let q = UnitQuaternion::from_euler_angles(r, p, y);
+            let mut x = [0.0; STATE_LEN];
+            x[idx::QUAT..idx::QUAT + 4].copy_from_slice(&[q.i, q.j, q.k, q.w]);
+            let (roll, pitch, _) = q.euler_angles();
+            let want = roll.abs() > max_roll || pitch.abs() > max_pitch;
+            assert_eq!(tipped(&x, max_pitch.sin(), max_roll.cos()), want, "roll {roll} pitch {pitch}");
+            both[want as usize] += 1;
+        }
+        assert!(both[0] > 1000 && both[1] > 1000, "{both:?}");
     }
 }

@@ -169,7 +169,7 @@ class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
     | `terrain`         | **str \| list**               | `"mixed"`                                                                 | `"ground"`, `"water"`, `"mixed"` (ground, water, ground with lengths drawn per episode) or a fixed list of `(kind, length_m)` segments from x = 0 |
     | `mixed_track`     | **dict**                      | `{"first_ground": (0.5, 1.5), "water": (1.0, 3.0), "last_ground": (0.5, 1.5)}` | segment length ranges (m) of `"mixed"` |
     | `control_dt`      | **float**                     | `0.05`                                                                    | control step (s): one action is held this long; a whole multiple of `dt` |
-    | `dt`              | **float**                     | `0.0002`                                                                  | physics step (s) |
+    | `dt`              | **float**                     | `0.000625`                                                                | physics step (s) |
     | `reward`          | **dict**                      | `{"forward_speed": 1.0, "energy": 0.05, "attitude": 0.5, "alive": 0.1}`   | reward weights (see Rewards), each ≥ 0 |
     | `termination`     | **dict**                      | `{"max_roll": 1.0472, "max_pitch": 1.0472}`                               | tip-over thresholds (rad, 60°), in (0, π] and (0, π/2] |
     | `randomization`   | **dict**                      | `{"ei": None, "k_d": None, "mu_k": None, "robot_mass": None, "c_d_star": None}` | per-episode uniform `(low, high)` draws of these parameters (absolute SI values); None: not randomised |
