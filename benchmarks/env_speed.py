@@ -157,9 +157,20 @@ def main() -> None:
     results["ppo"] = ppo_fps(4 if args.quick else 16, 64 if args.quick else 4096)
     print("Simulated seconds per wall second per core:")
     ours = sim_rate_ours(4 if args.quick else 64, 3 if args.quick else 40)
-    results["sim_rate"] = {"waterrunner": ours}
-    print(f"  waterrunner (dt 2e-4 s, RK4, 1 thread): {ours:8.1f}")
     ant = mujoco_rates(20 if args.quick else 4000)
+    for _ in range(repeat - 1):
+        # Interleaved with the MuJoCo runs; the best of each is kept (the machine is shared).
+        ours = max(ours, sim_rate_ours(64, 40))
+        again = mujoco_rates(4000)
+        if ant is not None and again is not None:
+            ant = {k: max(v, again[k]) if k != "mujoco_version" else v for k, v in ant.items()}
+    results["sim_rate"] = {"waterrunner": ours}
+    config = waterrunner.default_env_config()
+    per_step = 1e6 * float(config["control_dt"]) / ours
+    print(
+        f"  waterrunner (dt {config['dt']:g} s, Lawson RK4, 1 thread): {ours:8.1f}"
+        f"  ({per_step:.0f} µs per control step)"
+    )
     if ant is not None:
         results["sim_rate"].update(ant)
         print(f"  Gymnasium Ant-v5 (MuJoCo {ant['mujoco_version']}): {ant['ant_v5']:8.1f}")
@@ -168,6 +179,17 @@ def main() -> None:
             f"  ratios: waterrunner / Ant-v5 = {ours / ant['ant_v5']:.3g}, "
             f"waterrunner / raw MuJoCo Ant = {ours / ant['raw_mujoco_ant']:.3g}"
         )
+    print("Threads (raw batch, 1 vs 2 threads, interleaved, best of each):")
+    results["threads"] = []
+    for n in [4] if args.quick else [64, 256]:
+        steps = 3 if args.quick else 20
+        one, two = [], []
+        for _ in range(repeat):
+            one.append(raw_batch(n, steps, 1))
+            two.append(raw_batch(n, steps, 2))
+        speedup = min(one) / min(two)
+        results["threads"].append({"num_envs": n, "speedup_2_threads": speedup})
+        print(f"  N = {n:3d}: 2 threads {speedup:.2f}x faster than 1")
     if args.json:
         print(json.dumps(results, indent=2))
 

@@ -10,7 +10,7 @@ Gymnasium loop (``reset``, then ``step`` with the fixed action) alone; "recorded
 render-state query after the reset and every step, the columnar ``send_columns`` of the whole
 episode and writing the file (until the file is closed). Each is timed ``--repeat`` times,
 interleaved, and the best of each is kept; the overhead is recorded / plain − 1. It is measured
-at the env's default control step (0.05 s, 250 physics steps per row) and at the 0.01 s that
+at the env's default control step (0.05 s, 80 physics steps per row) and at the 0.01 s that
 ``waterrunner record`` uses for fixed gaits (50 physics steps per row).
 """
 
