@@ -238,7 +238,8 @@ struct Eval {
 
 impl OdeSystem<STATE_LEN> for Stage<'_> {
     fn derivative(&self, t: Real, x: &[Real; STATE_LEN]) -> [Real; STATE_LEN] {
-        self.eval(t, x).deriv
+        // The inner stages need no report (crank torques, lift, contact flags).
+        self.eval_with::<(), false>(t, x, &mut ()).deriv
     }
 }
 
@@ -331,11 +332,17 @@ impl Stage<'_> {
 
     #[inline]
     fn eval(&self, t: Real, x: &[Real; STATE_LEN]) -> Eval {
-        self.eval_with(t, x, &mut ())
+        self.eval_with::<(), true>(t, x, &mut ())
     }
 
     /// The derivative at (`t`, `x`), handing every force to `sink`.
-    fn eval_with<S: ForceSink>(&self, t: Real, x: &[Real; STATE_LEN], sink: &mut S) -> Eval {
+    /// Without `REPORT` the report (crank torques, lift, contacts, surfaces) is left empty.
+    fn eval_with<S: ForceSink, const REPORT: bool>(
+        &self,
+        t: Real,
+        x: &[Real; STATE_LEN],
+        sink: &mut S,
+    ) -> Eval {
         let m = self.model;
         let par = &m.params;
         let pad = &m.pad;
@@ -386,7 +393,9 @@ impl Stage<'_> {
             let jac = pad.points_dir(k.p, k.dp, e0, k.dphi, e1, 0.0);
             let to_body = |p2: Vec2| hip + body_of(p2, 0.0);
             let surface = self.terrain.surface_at(world_x(to_body(pts.p.0)));
-            out.report.surface[leg] = Some(surface);
+            if REPORT {
+                out.report.surface[leg] = Some(surface);
+            }
             let mut f_tip_leg = Vec2::zeros(); // on the tip, leg plane (x, up)
             let mut extra_pad_torque = 0.0;
             let mut crank_torque = 0.0;
@@ -402,12 +411,14 @@ impl Stage<'_> {
                     }
                     let stiffness = if i == 0 { par.contact_a } else { par.contact_a * par.joint_contact };
                     let f_b = ground(r_b, point_vel(r_b, body_of(v2, 0.0)), stiffness);
-                    if row_z.dot(&f_b) > 0.0 {
+                    if REPORT && row_z.dot(&f_b) > 0.0 {
                         out.report.contact[leg] = true;
                     }
                     apply((ForceSite::Leg(leg), surface), f_b, r_b, &mut force, &mut torque);
                     let f2 = Vec2::new(f_b.x, f_b.z);
-                    crank_torque += f2.dot(&j2);
+                    if REPORT {
+                        crank_torque += f2.dot(&j2);
+                    }
                     if i == 0 {
                         f_tip_leg = f2;
                     }
@@ -429,11 +440,8 @@ impl Stage<'_> {
                     if depth <= 0.0 || self.terrain.surface_at(world_x(r_b)) != Surface::Water {
                         continue; // a dry sample
                     }
-                    let (v2, jj, n2, lever) = if stub {
-                        (vp2 + w0 * along, k.dp + j0 * along, n0, None)
-                    } else {
-                        (vq2 + w1 * l, jac.q.1 + j1 * l, n1, Some(e1 * l))
-                    };
+                    let (v2, n2, lever) =
+                        if stub { (vp2 + w0 * along, n0, None) } else { (vq2 + w1 * l, n1, Some(e1 * l)) };
                     let v_b = point_vel(r_b, body_of(v2, 0.0));
                     out.wet[leg] = true;
                     deepest = deepest.max(depth);
@@ -441,10 +449,13 @@ impl Stage<'_> {
                     let n_b = body_of(n2, 0.0);
                     let push = water.sample_push(depth, v_b.dot(&n_b), row_z.dot(&v_b), area, open);
                     let f_b = n_b * push;
-                    out.report.lift += row_z.dot(&f_b);
                     apply((ForceSite::Leg(leg), surface), f_b, r_b, &mut force, &mut torque);
                     let f2 = n2 * push;
-                    crank_torque += f2.dot(&jj);
+                    if REPORT {
+                        out.report.lift += row_z.dot(&f_b);
+                        let jj = if stub { k.dp + j0 * along } else { jac.q.1 + j1 * l };
+                        crank_torque += f2.dot(&jj);
+                    }
                     if let Some(arm) = lever {
                         extra_pad_torque += cross(arm, f2);
                     }
@@ -456,13 +467,17 @@ impl Stage<'_> {
                     let n_b = body_of(n1, 0.0);
                     let push = water.slap_push(v_b.dot(&n_b));
                     let f_b = n_b * push;
-                    out.report.lift += row_z.dot(&f_b);
                     apply((ForceSite::Leg(leg), surface), f_b, r_b, &mut force, &mut torque);
                     let f2 = n1 * push;
-                    crank_torque += f2.dot(&(jac.q.1 + j1 * centre));
+                    if REPORT {
+                        out.report.lift += row_z.dot(&f_b);
+                        crank_torque += f2.dot(&(jac.q.1 + j1 * centre));
+                    }
                     extra_pad_torque += cross(e1 * centre, f2);
                 }
-                out.report.contact[leg] |= out.wet[leg];
+                if REPORT {
+                    out.report.contact[leg] |= out.wet[leg];
+                }
             }
             // Pad equation (Eq. 11, MODEL §3) in the leg plane, with gravity in the body frame.
             let e = e1;
@@ -479,8 +494,10 @@ impl Stage<'_> {
                 out.deriv[idx::THETA + leg] = dtheta;
                 out.deriv[idx::DTHETA + leg] = moment / pad.inertia_eff;
             }
-            out.report.torque[leg] = crank_torque;
-            out.report.power[leg] = crank_torque * dpsi;
+            if REPORT {
+                out.report.torque[leg] = crank_torque;
+                out.report.power[leg] = crank_torque * dpsi;
+            }
         }
 
         if m.options.tail {
@@ -499,7 +516,9 @@ impl Stage<'_> {
                         let push = m.water.sample_push(depth, v_up, v_up, m.tail_area, true);
                         // Vertical in the world.
                         let f_b = row_z * push;
-                        out.report.lift += push;
+                        if REPORT {
+                            out.report.lift += push;
+                        }
                         apply((ForceSite::Tail, Surface::Water), f_b, r_b, &mut force, &mut torque);
                     }
                 }
@@ -785,7 +804,7 @@ impl SpatialModel {
             split: false,
         };
         let mut forces = Vec::new();
-        stage.eval_with(state.t, &state.x, &mut forces);
+        stage.eval_with::<_, true>(state.t, &state.x, &mut forces);
         forces
     }
 
