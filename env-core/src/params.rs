@@ -160,6 +160,12 @@ define_params! {
     /// it lets P and Q sink up to ~10 mm below the ground at EI ≈ 1e-3, but it is the setting
     /// that reproduces the paper's 2f lock and stable regime (see the README).
     joint_contact: NonNegative = 1.0;
+    /// Spatial robot only: the pad is a plate 2 r_f wide (Table I's footpad radius; MODEL §6's
+    /// b = 0.04 m), and its ground contacts at the tip T and pseudo-pivot Q sit at both edges,
+    /// ± this × r_f across the leg plane, each with half the stiffness (same total force when
+    /// level, so the locked robot is still the planar model). 0 puts them on the leg plane: a
+    /// trot then stands on a line and rolls about it.
+    pad_edge_contact: NonNegative = 1.0;
     /// Static friction coefficient μ_s (MODEL §4: 0.8).
     mu_s: NonNegative = 0.8;
     /// Kinetic friction coefficient μ_k (MODEL §4: 0.6); must not exceed μ_s.

@@ -12,6 +12,9 @@
 //! - The tail pad is rigid: a disk of radius r_t at the rod's end, touching ground as a point
 //!   and water as a horizontal disk (stroke drag and hydrostatic support, no slap or cavity
 //!   seal).
+//! - The pads are plates 2 r_f wide: their ground contacts at the tip T and pseudo-pivot Q sit at
+//!   both edges, ± r_f across the leg plane, with half the stiffness each (`pad_edge_contact`;
+//!   0 puts them on the plane, where a trot stands on a line and rolls about it).
 //! - The body box (0.30 × 0.125 × 0.03 m, from l_COM behind to l7 ahead of the COM) touches the
 //!   ground at its eight corners; on water it gets buoyancy and drag at the COM, and the robot
 //!   has sunk once the box meets the water (as in the planar model).
@@ -403,24 +406,32 @@ impl Stage<'_> {
             // reaches across a bank meets it; water acts on the samples over water of a leg whose
             // foot joint is over water.
             if has_ground {
+                // T and Q on the pad's two edges (half stiffness each), P on the leg plane.
+                let edge = par.pad_edge_contact * par.r_f;
+                let (sides, per_side): (&[Real], Real) =
+                    if edge > 0.0 { (&[-1.0, 1.0], 0.5) } else { (&[0.0], 1.0) };
                 let points = [(pts.t, jac.t.1), (pts.q, jac.q.1), (pts.p, jac.p.1)];
                 for (i, &((p2, v2), j2)) in points.iter().enumerate() {
-                    let r_b = to_body(p2);
-                    if height(r_b) >= 0.0 {
-                        continue; // above the surface: no ground force
-                    }
-                    let stiffness = if i == 0 { par.contact_a } else { par.contact_a * par.joint_contact };
-                    let f_b = ground(r_b, point_vel(r_b, body_of(v2, 0.0)), stiffness);
-                    if REPORT && row_z.dot(&f_b) > 0.0 {
-                        out.report.contact[leg] = true;
-                    }
-                    apply((ForceSite::Leg(leg), surface), f_b, r_b, &mut force, &mut torque);
-                    let f2 = Vec2::new(f_b.x, f_b.z);
-                    if REPORT {
-                        crank_torque += f2.dot(&j2);
-                    }
-                    if i == 0 {
-                        f_tip_leg = f2;
+                    for &side in if i == 2 { &[0.0][..] } else { sides } {
+                        let r_b = to_body(p2) + Vec3::new(0.0, side * edge, 0.0);
+                        if height(r_b) >= 0.0 {
+                            continue; // above the surface: no ground force
+                        }
+                        let share = if i == 2 { 1.0 } else { per_side };
+                        let stiffness =
+                            share * if i == 0 { par.contact_a } else { par.contact_a * par.joint_contact };
+                        let f_b = ground(r_b, point_vel(r_b, body_of(v2, 0.0)), stiffness);
+                        if REPORT && row_z.dot(&f_b) > 0.0 {
+                            out.report.contact[leg] = true;
+                        }
+                        apply((ForceSite::Leg(leg), surface), f_b, r_b, &mut force, &mut torque);
+                        let f2 = Vec2::new(f_b.x, f_b.z);
+                        if REPORT {
+                            crank_torque += f2.dot(&j2);
+                        }
+                        if i == 0 {
+                            f_tip_leg += f2;
+                        }
                     }
                 }
             }

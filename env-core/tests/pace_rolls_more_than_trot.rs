@@ -40,7 +40,7 @@ fn a_pace_rolls_more_than_a_trot() {
 }
 
 #[test]
-#[ignore = "default physics on water at 9 Hz: RMS roll over 0.5-2.5 s is 8.0 deg for the trot, 5.4 deg \
+#[ignore = "default physics on water at 9 Hz: RMS roll over 0.5-2.5 s is 7.9 deg for the trot, 5.5 deg \
             for the pace (at 8-10 Hz the trot rolls more; seen with and without reset noise)"]
 fn a_pace_rolls_more_than_a_trot_at_9_hz() {
     let (trot, pace) = compare(9.0);

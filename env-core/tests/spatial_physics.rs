@@ -1,6 +1,7 @@
 //! Physical invariants of the spatial robot: in flight linear and angular momentum evolve only by
 //! gravity; standing with the cranks still it comes to rest on its legs and tail without drift;
-//! dropped on its back it rests on the ground — at the environment's default physics step.
+//! dropped on its back it rests on the ground; a slow trot walks on its pads — at the
+//! environment's default physics step.
 
 use env_core::prelude::*;
 use env_core::spatial::{idx, Command, SpatialModel, SpatialOptions, SpatialState};
@@ -86,4 +87,42 @@ fn dropped_on_its_back_it_rests_on_the_ground() {
     let half = 0.5 * m.params().robot_height;
     assert!((s.x[2] - half).abs() < 3e-3, "rests on its back at {} (half height {half})", s.x[2]);
     assert!(s.velocity().norm() < 1e-3);
+}
+
+/// Peak |roll| (rad) and distance (m) of a trot at `freq_hz` on ground over `seconds`, started at
+/// crank phase `phase`; `None` if it tipped over (|roll| or |pitch| > 60°).
+fn trot_on_ground(params: Params, freq_hz: f64, phase: f64, seconds: f64) -> Option<(f64, f64)> {
+    let m = SpatialModel::new(params, SpatialOptions::default()).unwrap();
+    let cmd = Command::trot(freq_hz);
+    let mut s = m.initial_state(&cmd, 0.0, phase, 0.0).unwrap();
+    let (terrain, dt) = (Terrain::default(), default_dt());
+    let mut peak: f64 = 0.0;
+    for _ in 0..(seconds / dt).round() as usize {
+        m.step(&terrain, &mut s, &cmd, dt).unwrap();
+        let (roll, pitch, _) = s.orientation().euler_angles();
+        if roll.abs() > 60f64.to_radians() || pitch.abs() > 60f64.to_radians() {
+            return None;
+        }
+        peak = peak.max(roll.abs());
+    }
+    Some((peak, s.x[0]))
+}
+
+#[test]
+fn a_slow_trot_walks_on_the_pads_edges_and_tips_over_on_lines() {
+    // A trot stands on one diagonal pair at a time. With the pads' contacts at their edges (± r_f
+    // across the leg plane) each foot is a short line across and the pair a support patch: the
+    // robot walks from every start phase (peak roll 17–35°). With the contacts on the leg plane
+    // the pair is a line; the robot rolls about it, walks less far, and some starts tip over.
+    let phases: Vec<f64> = (0..8).map(|k| std::f64::consts::TAU * k as f64 / 8.0).collect();
+    let mut slowest: f64 = f64::INFINITY;
+    for &phase in &phases {
+        let (peak, x) = trot_on_ground(Params::default(), 1.0, phase, 4.0).expect("tipped over");
+        assert!(peak < 40f64.to_radians() && x > 0.25, "phase {phase}: peak roll {peak} rad, x {x} m");
+        slowest = slowest.min(x);
+    }
+    let lines = Params { pad_edge_contact: 0.0, ..Params::default() };
+    let on_lines: Vec<_> = phases.iter().map(|&p| trot_on_ground(lines.clone(), 1.0, p, 4.0)).collect();
+    assert!(on_lines.iter().any(Option::is_none), "none tipped over on line contacts: {on_lines:?}");
+    assert!(on_lines.iter().flatten().all(|&(_, x)| x < slowest), "{on_lines:?} vs {slowest}");
 }

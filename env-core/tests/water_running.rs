@@ -56,8 +56,9 @@ fn a_3_hz_trot_sinks() {
 
 #[test]
 #[ignore = "default physics: started on 0.5 m of ground, the 11 Hz trot tips over (roll > 60 deg) \
-            0.10 s after the start, 0.075 m from it, before it reaches the water; trots from 4 Hz \
-            up tip over on ground within 0.25 s, also with contact_b = 5"]
+            0.15 s after the start, 0.086 m from it, before it reaches the water: the kinematic \
+            cranks throw the body 15 cm up within 0.08 s; trots from 4 Hz up tip over on ground \
+            within 0.4 s (1-2 Hz trots walk)"]
 fn an_11_hz_trot_from_ground_crosses_2_m_of_water() {
     let track = vec![(Surface::Ground, 0.5), (Surface::Water, 2.0), (Surface::Ground, 0.5)];
     let info = run(TerrainPreset::Segments(track), ResetNoise::default(), 0, Command::trot(11.0), 6.0);
