@@ -435,7 +435,9 @@ impl Stage<'_> {
                     }
                 }
             }
-            if surface == Surface::Water {
+            // The pad is two straight pieces P–Q–T: it is dry if its three corners are.
+            let dry = || [pts.p.0, pts.q.0, pts.t.0].iter().all(|&c| height(to_body(c)) >= 0.0);
+            if surface == Surface::Water && !dry() {
                 let water = &m.water;
                 let open = self.cavities[leg].is_open_at(t, water.t_seal);
                 let (q2, vq2) = pts.q;
