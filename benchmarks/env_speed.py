@@ -179,15 +179,14 @@ def main() -> None:
             f"  ratios: waterrunner / Ant-v5 = {ours / ant['ant_v5']:.3g}, "
             f"waterrunner / raw MuJoCo Ant = {ours / ant['raw_mujoco_ant']:.3g}"
         )
-    print("Threads (raw batch, 1 vs 2 threads, interleaved, best of each):")
+    print("Threads (raw batch, 1 vs 2 threads, back to back; median of the pairs' ratios):")
     results["threads"] = []
     for n in [4] if args.quick else [64, 256]:
-        steps = 3 if args.quick else 20
-        one, two = [], []
-        for _ in range(repeat):
-            one.append(raw_batch(n, steps, 1))
-            two.append(raw_batch(n, steps, 2))
-        speedup = min(one) / min(two)
+        steps = 3 if args.quick else 40
+        # The cores' speed drifts between runs: the ratio of each back-to-back pair, not the
+        # best of each, compares like with like.
+        ratios = sorted(raw_batch(n, steps, 1) / raw_batch(n, steps, 2) for _ in range(repeat + 2))
+        speedup = ratios[len(ratios) // 2]
         results["threads"].append({"num_envs": n, "speedup_2_threads": speedup})
         print(f"  N = {n:3d}: 2 threads {speedup:.2f}x faster than 1")
     if args.json:

@@ -538,7 +538,7 @@ impl Stage<'_> {
             }
         }
 
-        if m.options.body_contact {
+        if m.options.body_contact && has_ground {
             for &r_b in &m.corners {
                 if height(r_b) >= 0.0 || self.terrain.surface_at(world_x(r_b)) != Surface::Ground {
                     continue;
