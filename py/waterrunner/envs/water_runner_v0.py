@@ -32,12 +32,12 @@ class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
     (Eq. 14) and the air cavity behind each pad seals after about 0.1 s. The task is to cross
     the track without tipping over or sinking, at a low energy cost.
 
-    The physics is the Rust core (`env-core`, fixed-step RK4 at `dt`, `control_dt / dt`
+    The physics is the Rust core (`env-core`, fixed-step Lawson RK4 at `dt`, `control_dt / dt`
     physics steps per action); this class converts arrays and errors only.
 
-    Known behaviour: with the default contact damping a fast trot (≥ 2–4 Hz) on ground throws
-    the body up and usually rolls it over within a second, so episodes on `"ground"` and
-    `"mixed"` are often short; on water a trot at 7–13 Hz runs well.
+    Known behaviour: slow trots (1–2 Hz) walk on ground, but from about 4 Hz the kinematically
+    driven cranks throw the body up and roll it over within half a second, so episodes on
+    `"ground"` and `"mixed"` with fast gaits are short; on water a trot at 7–13 Hz runs well.
 
     ## Action Space
     The action space is a `Box(-1, 1, (4,), float32)`: the gait command held for one control
