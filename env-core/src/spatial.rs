@@ -406,20 +406,23 @@ impl Stage<'_> {
             // reaches across a bank meets it; water acts on the samples over water of a leg whose
             // foot joint is over water.
             if has_ground {
-                // T and Q on the pad's two edges (half stiffness each), P on the leg plane.
+                // (point, ∂r/∂θ2, stiffness, lateral offsets): T and Q on the pad's two edges with
+                // half the stiffness each (on the leg plane when the edge is 0), P on the plane.
                 let edge = par.pad_edge_contact * par.r_f;
-                let (sides, per_side): (&[Real], Real) =
-                    if edge > 0.0 { (&[-1.0, 1.0], 0.5) } else { (&[0.0], 1.0) };
-                let points = [(pts.t, jac.t.1), (pts.q, jac.q.1), (pts.p, jac.p.1)];
-                for (i, &((p2, v2), j2)) in points.iter().enumerate() {
-                    for &side in if i == 2 { &[0.0][..] } else { sides } {
-                        let r_b = to_body(p2) + Vec3::new(0.0, side * edge, 0.0);
+                let on_pad: &[Real] = if edge > 0.0 { &[-edge, edge] } else { &[0.0] };
+                let share = 1.0 / on_pad.len() as Real;
+                let a_joint = par.contact_a * par.joint_contact;
+                let points = [
+                    (pts.t, jac.t.1, share * par.contact_a, on_pad),
+                    (pts.q, jac.q.1, share * a_joint, on_pad),
+                    (pts.p, jac.p.1, a_joint, &[0.0][..]),
+                ];
+                for (i, &((p2, v2), j2, stiffness, offsets)) in points.iter().enumerate() {
+                    for &y in offsets {
+                        let r_b = to_body(p2) + Vec3::new(0.0, y, 0.0);
                         if height(r_b) >= 0.0 {
                             continue; // above the surface: no ground force
                         }
-                        let share = if i == 2 { 1.0 } else { per_side };
-                        let stiffness =
-                            share * if i == 0 { par.contact_a } else { par.contact_a * par.joint_contact };
                         let f_b = ground(r_b, point_vel(r_b, body_of(v2, 0.0)), stiffness);
                         if REPORT && row_z.dot(&f_b) > 0.0 {
                             out.report.contact[leg] = true;
