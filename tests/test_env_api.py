@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import ast
 import copy
+import inspect
 import math
 import pickle
 import re
@@ -120,7 +121,7 @@ def _close(a, b) -> bool:
 def test_arguments_table_is_the_cores_defaults():
     defaults = waterrunner.default_env_config()
     rows = {r[0].strip("`"): r for r in _table("Arguments")}
-    assert list(rows) == [*WaterRunnerEnv.__init__.__code__.co_varnames[1:15]]
+    assert list(rows) == [*inspect.signature(WaterRunnerEnv.__init__).parameters][1:]
     for name, row in rows.items():
         shown = ast.literal_eval(row[2].strip("`"))
         if name == "params":

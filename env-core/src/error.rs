@@ -55,7 +55,7 @@ pub enum ModelError {
         got: usize,
     },
     /// An action element is NaN or infinite; nothing was stepped.
-    #[error("robot {robot}: action[{element}] = {value} is not finite")]
+    #[error("actions: robot {robot}: action[{element}] = {value} is not finite")]
     NonFiniteAction {
         /// Index of the robot in its batch (0 for a single robot).
         robot: usize,
@@ -78,6 +78,21 @@ pub enum ModelError {
 }
 
 impl ModelError {
+    /// The name of the field, option or buffer the error is about (`ei`, `reward.energy`,
+    /// `actions`, …), for the bindings to hand on as data; `None` for errors about no one field.
+    pub fn field_name(&self) -> Option<&str> {
+        match self {
+            Self::InvalidParam { name, .. }
+            | Self::InvalidOption { name, .. }
+            | Self::InvalidChoice { name, .. }
+            | Self::BufferLength { name, .. } => Some(name),
+            Self::UnknownParam(name) => Some(name),
+            Self::NonFiniteAction { .. } => Some("actions"),
+            Self::Terrain(_) => Some("terrain"),
+            Self::Linkage(_) | Self::Unsupported(_) | Self::Diverged { .. } => None,
+        }
+    }
+
     pub(crate) fn param(name: &str, value: f64, reason: &str) -> Self {
         Self::InvalidParam { name: name.to_owned(), value, reason: reason.to_owned() }
     }

@@ -40,6 +40,15 @@ macro_rules! define_params {
             /// Field names, in declaration order.
             pub const NAMES: &'static [&'static str] = &[$( stringify!($name) ),*];
 
+            /// The doc line of each field (its meaning, unit and source), in the order of
+            /// [`Params::NAMES`].
+            pub const DOCS: &'static [&'static str] = &[$( concat!($($doc),*) ),*];
+
+            /// The doc line of the field called `name` ("" if there is none).
+            pub fn doc(name: &str) -> &'static str {
+                Self::NAMES.iter().position(|n| *n == name).map_or("", |i| Self::DOCS[i].trim())
+            }
+
             /// The validation rule of each field, in the order of [`Params::NAMES`].
             const RULES: &'static [Rule] = &[$( Rule::$rule ),*];
 

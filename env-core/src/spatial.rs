@@ -122,23 +122,19 @@ impl Command {
     }
 }
 
-/// Switches of the spatial model.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SpatialOptions {
-    /// Freeze rotations and lateral motion (the planar model's degrees of freedom).
-    pub locked: bool,
-    /// Include the passive tail.
-    pub tail: bool,
-    /// Let the body box touch the ground.
-    pub body_contact: bool,
-    /// Drive the cranks kinematically (the paper's assumption: they follow the reference
-    /// whatever the legs push against) instead of by the DC gearmotors (docs/model.md §9.2).
-    pub kinematic_cranks: bool,
-}
-
-impl Default for SpatialOptions {
-    fn default() -> Self {
-        Self { locked: false, tail: true, body_contact: true, kinematic_cranks: false }
+crate::config_struct! {
+    /// Switches of the spatial model.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct SpatialOptions {
+        /// Freeze rotations and lateral motion (the planar model's degrees of freedom).
+        locked: bool = false, "", crate::env::schema::Rule::Any;
+        /// Include the passive tail.
+        tail: bool = true, "", crate::env::schema::Rule::Any;
+        /// Let the body box touch the ground.
+        body_contact: bool = true, "", crate::env::schema::Rule::Any;
+        /// Drive the cranks kinematically (the paper's assumption: they follow the reference
+        /// whatever the legs push against) instead of by the DC gearmotors (docs/model.md §9.2).
+        kinematic_cranks: bool = false, "", crate::env::schema::Rule::Any;
     }
 }
 

@@ -40,7 +40,7 @@ fn invalid_configurations_name_their_field() {
     assert_eq!(option_name(EnvConfig { initial_freq_hz: 20.0, ..d() }), "initial_freq_hz");
     assert_eq!(option_name(EnvConfig { max_steps: Some(0), ..d() }), "max_steps");
     let mixed = env_core::env::MixedTrack { water: UniformRange::new(0.0, 1.0), ..Default::default() };
-    assert_eq!(option_name(EnvConfig { terrain: TerrainPreset::Mixed(mixed), ..d() }), "terrain.mixed.water");
+    assert_eq!(option_name(EnvConfig { terrain: TerrainPreset::Mixed(mixed), ..d() }), "mixed_track.water");
     let segments = TerrainPreset::Segments(vec![(Surface::Water, 1.0), (Surface::Ground, -2.0)]);
     assert!(option_name(EnvConfig { terrain: segments, ..d() }).contains("segment 1"));
     assert!(

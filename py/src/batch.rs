@@ -5,12 +5,14 @@
 //! panics caught, so none crosses into Python.
 
 use crate::config;
-use crate::errors::to_py;
-use env_core::batch::{Batch, BatchInfo};
+use crate::errors::{bad_choice, internal, to_py};
+use env_core::batch::{Batch, BatchInfo, Column};
 use env_core::env::{ACTION_DIM, OBS_DIM};
 use env_core::spatial::LEGS;
 use env_core::ModelError;
-use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray1, PyReadwriteArray2};
+use numpy::{
+    PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArrayDyn, PyReadwriteArray1, PyReadwriteArray2,
+};
 use numpy::{PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -27,7 +29,7 @@ pub struct PyBatch {
 }
 
 fn bad_value(name: &str, value: String, reason: &str) -> PyErr {
-    to_py(ModelError::InvalidChoice { name: name.to_owned(), value, reason: reason.to_owned() })
+    bad_choice(name, value, reason)
 }
 
 fn check_shape(name: &str, shape: &[usize], expected: &[usize]) -> PyResult<()> {
@@ -62,8 +64,7 @@ fn run<T: Send>(
                 .map(|s| s.to_string())
                 .or_else(|| panic.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic".into());
-            let cls = py.import("waterrunner.errors")?.getattr("WaterrunnerError")?;
-            Err(PyErr::from_value(cls.call1((format!("internal error in env-core (a bug): {what}"),))?))
+            Err(internal(py, &what))
         }
     }
 }
@@ -77,14 +78,16 @@ impl PyBatch {
 #[pymethods]
 impl PyBatch {
     /// `num_envs` robots of `config` (a dict of overrides of `default_env_config()`), on
-    /// `num_threads` dedicated threads (`None`: rayon's global pool).
+    /// `num_threads` dedicated threads (`None`: rayon's global pool), truncating episodes after
+    /// `max_episode_steps` control steps (`None`: never; the rule of Gymnasium's `TimeLimit`).
     #[new]
-    #[pyo3(signature = (num_envs, config=None, num_threads=None))]
+    #[pyo3(signature = (num_envs, config=None, num_threads=None, max_episode_steps=None))]
     fn new(
         py: Python<'_>,
         num_envs: i64,
         config: Option<&Bound<'_, PyDict>>,
         num_threads: Option<i64>,
+        max_episode_steps: Option<i64>,
     ) -> PyResult<Self> {
         if num_envs < 1 {
             return Err(bad_value("num_envs", num_envs.to_string(), "must be >= 1"));
@@ -100,8 +103,15 @@ impl PyBatch {
                     .map_err(|e| bad_value("num_threads", k.to_string(), &e.to_string()))?,
             )),
         };
-        let cfg = config::from_dict(config)?;
-        config::validate(&cfg)?;
+        let mut cfg = config::from_dict(config)?;
+        cfg.max_steps = match max_episode_steps {
+            None => None,
+            Some(k) if (1..=i64::from(u32::MAX)).contains(&k) => Some(k as u32),
+            Some(k) => {
+                return Err(bad_value("max_episode_steps", k.to_string(), "must be an int >= 1 or None"))
+            }
+        };
+        cfg.validate().map_err(to_py)?;
         let n = num_envs as usize;
         let batch = run(py, pool.as_deref(), move || Batch::new(cfg, n))?;
         Ok(Self { batch, pool, info: BatchInfo::new(n) })
@@ -175,7 +185,7 @@ impl PyBatch {
     fn step(
         &mut self,
         py: Python<'_>,
-        actions: PyReadonlyArray2<'_, f32>,
+        actions: PyReadonlyArrayDyn<'_, f32>,
         mut obs_out: PyReadwriteArray2<'_, f32>,
         mut reward_out: PyReadwriteArray1<'_, f32>,
         mut terminated_out: PyReadwriteArray1<'_, bool>,
@@ -204,32 +214,17 @@ impl PyBatch {
     /// `motor_power`; FL, FR, HL, HR).
     fn info<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         self.batch.write_info(&mut self.info).map_err(to_py)?;
-        let i = &self.info;
         let d = PyDict::new(py);
-        d.set_item("reward_forward", PyArray1::from_slice(py, &i.reward_forward))?;
-        d.set_item("reward_energy", PyArray1::from_slice(py, &i.reward_energy))?;
-        d.set_item("reward_attitude", PyArray1::from_slice(py, &i.reward_attitude))?;
-        d.set_item("reward_alive", PyArray1::from_slice(py, &i.reward_alive))?;
-        d.set_item("forward_speed", PyArray1::from_slice(py, &i.forward_speed))?;
-        d.set_item("power", PyArray1::from_slice(py, &i.power))?;
-        d.set_item("energy", PyArray1::from_slice(py, &i.energy))?;
-        let n = i.energy.len();
-        for (key, values) in [
-            ("motor_voltage", &i.motor_voltage),
-            ("motor_current", &i.motor_current),
-            ("motor_torque", &i.motor_torque),
-            ("motor_speed", &i.motor_speed),
-            ("motor_power", &i.motor_power),
-        ] {
-            d.set_item(key, PyArray1::from_slice(py, values).reshape([n, LEGS])?)?;
+        let n = self.info.energy.len();
+        for (key, column) in self.info.columns() {
+            match column {
+                Column::Real(v) => d.set_item(key, PyArray1::from_slice(py, v))?,
+                Column::PerMotor(v) => d.set_item(key, PyArray1::from_slice(py, v).reshape([n, LEGS])?)?,
+                Column::Code(v) => d.set_item(key, PyArray1::from_slice(py, v))?,
+                Column::Flag(v) => d.set_item(key, PyArray1::from_slice(py, v))?,
+                Column::Count(v) => d.set_item(key, PyArray1::from_slice(py, v))?,
+            }
         }
-        d.set_item("distance", PyArray1::from_slice(py, &i.distance))?;
-        d.set_item("body_surface", PyArray1::from_slice(py, &i.body_surface))?;
-        d.set_item("is_success", PyArray1::from_slice(py, &i.is_success))?;
-        d.set_item("flipped", PyArray1::from_slice(py, &i.flipped))?;
-        d.set_item("sank", PyArray1::from_slice(py, &i.sank))?;
-        d.set_item("diverged", PyArray1::from_slice(py, &i.diverged))?;
-        d.set_item("steps", PyArray1::from_slice(py, &i.steps))?;
         Ok(d)
     }
 

@@ -1,8 +1,9 @@
 //! The environment's constants, exported once from env-core so that Python re-types none of
 //! them: dimensions, names, the action map's frequency range and the observation's index table.
 
+use env_core::batch::INFO_KEYS;
+use env_core::env::{config_keys, Group, Randomization, OBS_DIM, OBS_NAMES};
 use env_core::env::{obs_idx, ACTION_DIM, ACTION_NAMES, FREQ_MAX_HZ, FREQ_MIN_HZ, LOOKAHEAD_CLIP_M};
-use env_core::env::{Randomization, OBS_DIM, OBS_NAMES};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
@@ -16,7 +17,10 @@ pub fn add(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("FREQ_MIN_HZ", FREQ_MIN_HZ)?;
     m.add("FREQ_MAX_HZ", FREQ_MAX_HZ)?;
     m.add("LOOKAHEAD_CLIP_M", LOOKAHEAD_CLIP_M)?;
-    m.add("RANDOMIZATION_FIELDS", PyTuple::new(py, Randomization::FIELDS)?)?;
+    let randomised = Randomization::FIELDS.iter().map(|f| f.name);
+    m.add("RANDOMIZATION_FIELDS", PyTuple::new(py, randomised)?)?;
+    m.add("CONFIG_KEYS", PyTuple::new(py, config_keys())?)?;
+    m.add("INFO_KEYS", PyTuple::new(py, INFO_KEYS)?)?;
     use obs_idx::*;
     let groups = [
         ("height", HEIGHT, 1),

@@ -30,6 +30,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(water::min_running_frequency, m)?)?;
     m.add_class::<batch::PyBatch>()?;
     m.add_function(wrap_pyfunction!(config::default_env_config, m)?)?;
+    m.add_function(wrap_pyfunction!(config::config_schema, m)?)?;
     constants::add(m)?;
     render::add(m)?;
     m.add("PLANAR_DEFAULT_DT", env_core::planar::PlanarConfig::DEFAULT_DT_S)?;

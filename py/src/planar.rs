@@ -62,9 +62,11 @@ pub fn leg_kinematics<'py>(
     let mut ks = Vec::with_capacity(angles.len());
     for (i, &th) in angles.iter().enumerate() {
         if !th.is_finite() {
-            return Err(pyo3::exceptions::PyValueError::new_err(format!(
-                "crank_angle[{i}] = {th} is not finite"
-            )));
+            return Err(crate::errors::to_py(env_core::ModelError::InvalidOption {
+                name: format!("crank_angle[{i}]"),
+                value: th,
+                reason: "must be finite".into(),
+            }));
         }
         ks.push(leg.eval(th).py_err()?);
     }
@@ -101,7 +103,7 @@ pub fn planar_simulate<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let p = params_from(Some(params))?;
     let terrain = terrain_from(terrain)?;
-    let mode: FrictionMode = friction.parse().map_err(pyo3::exceptions::PyValueError::new_err)?;
+    let mode: FrictionMode = crate::errors::friction_mode(friction)?;
     let config = PlanarConfig {
         running_freq_hz,
         duration_s,

@@ -135,7 +135,7 @@ pub fn floquet_planar<'py>(
     options: HashMap<String, f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let p = params_from(params)?;
-    let mode: FrictionMode = friction.parse().map_err(pyo3::exceptions::PyValueError::new_err)?;
+    let mode: FrictionMode = crate::errors::friction_mode(friction)?;
     let o = options_from(method, coords, samples, options)?;
     let config = PlanarConfig { running_freq_hz: freq_hz, dt_s, crank_phase0, ..PlanarConfig::default() };
     let used = p.clone();
@@ -196,7 +196,7 @@ pub fn stability_map<'py>(
     options: HashMap<String, f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let base = params_from(params)?;
-    let friction: FrictionMode = friction.parse().map_err(pyo3::exceptions::PyValueError::new_err)?;
+    let friction: FrictionMode = crate::errors::friction_mode(friction)?;
     let options = options_from(method, coords, samples, options)?;
     let spec = MapSpec { base, friction, ei, k_d, freq_hz, dt_s, options };
     let map = py.detach(move || env_core::stability_map::stability_map(&spec)).py_err()?;

@@ -50,7 +50,7 @@ pub fn distance_per_step_grid(
     duration_s: f64,
 ) -> PyResult<Vec<Vec<f64>>> {
     let p = params_from(Some(params))?;
-    let mode: FrictionMode = friction.parse().map_err(pyo3::exceptions::PyValueError::new_err)?;
+    let mode: FrictionMode = crate::errors::friction_mode(friction)?;
     py.detach(|| footpad::distance_per_step_grid(&p, mode, &ei_values, &freqs_hz, duration_s)).py_err()
 }
 
@@ -84,7 +84,7 @@ pub fn footpad_cost<'py>(
     friction: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let p = params_from(Some(params))?;
-    let friction: FrictionMode = friction.parse().map_err(pyo3::exceptions::PyValueError::new_err)?;
+    let friction: FrictionMode = crate::errors::friction_mode(friction)?;
     let study = FootpadStudy {
         ground_freqs_hz,
         water_freqs_hz,

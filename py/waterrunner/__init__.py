@@ -15,6 +15,7 @@ from waterrunner._core import (
     OBS_DIM,
     OBS_NAMES,
     __version__,
+    config_schema,
     default_env_config,
     default_params,
 )
@@ -35,6 +36,7 @@ __all__ = [
     "WaterRunnerVectorEnv",
     "WaterrunnerError",
     "__version__",
+    "config_schema",
     "default_env_config",
     "default_params",
     "planar",

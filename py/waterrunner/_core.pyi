@@ -9,9 +9,11 @@ __all__ = [
     "ACTION_DIM",
     "ACTION_NAMES",
     "Batch",
+    "CONFIG_KEYS",
     "FLOQUET_DEFAULT_DT",
     "FREQ_MAX_HZ",
     "FREQ_MIN_HZ",
+    "INFO_KEYS",
     "LOOKAHEAD_CLIP_M",
     "OBS_DIM",
     "OBS_INDEX",
@@ -20,6 +22,7 @@ __all__ = [
     "RANDOMIZATION_FIELDS",
     "RENDER_FIELDS",
     "__version__",
+    "config_schema",
     "default_env_config",
     "default_params",
     "distance_per_step_grid",
@@ -47,11 +50,14 @@ FREQ_MIN_HZ: float
 FREQ_MAX_HZ: float
 LOOKAHEAD_CLIP_M: float
 RANDOMIZATION_FIELDS: tuple[str, ...]
+CONFIG_KEYS: tuple[str, ...]
+INFO_KEYS: tuple[str, ...]
 OBS_INDEX: dict[str, tuple[int, int]]
 RENDER_FIELDS: dict[str, tuple[int, int, tuple[int, ...]]]
 
 def default_params() -> dict[str, float]: ...
 def default_env_config() -> dict[str, Any]: ...
+def config_schema() -> list[dict[str, Any]]: ...
 def leg_kinematics(
     crank_angle: npt.NDArray[np.float64], params: dict[str, float] | None = None
 ) -> dict[str, npt.NDArray[np.float64]]: ...
@@ -147,6 +153,7 @@ class Batch:
         num_envs: int,
         config: dict[str, Any] | None = None,
         num_threads: int | None = None,
+        max_episode_steps: int | None = None,
     ) -> Batch: ...
     @property
     def num_envs(self) -> int: ...

@@ -23,22 +23,22 @@ def number(
 ) -> float:
     """A finite real number ``>= minimum`` (``> minimum`` if ``strict``), or an error naming it."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (Real, np.floating)):
-        raise InvalidParameterError(f"{name} must be a real number, got {value!r}")
+        raise InvalidParameterError(f"{name} must be a real number, got {value!r}", name)
     v = float(value)
     if not math.isfinite(v):
-        raise InvalidParameterError(f"{name} must be finite, got {v}")
+        raise InvalidParameterError(f"{name} must be finite, got {v}", name)
     if minimum is not None and (v <= minimum if strict else v < minimum):
         op = ">" if strict else ">="
-        raise InvalidParameterError(f"{name} must be {op} {minimum:g}, got {v:g}")
+        raise InvalidParameterError(f"{name} must be {op} {minimum:g}, got {v:g}", name)
     return v
 
 
 def numbers(name: str, values: object, *, minimum: float = 0.0, strict: bool = True) -> list[float]:
     """A non-empty sequence of numbers, each checked by :func:`number` (as ``name[i]``)."""
     if isinstance(values, (str, bytes)) or not isinstance(values, (Iterable, np.ndarray)):
-        raise InvalidParameterError(f"{name} must be a sequence of numbers, got {values!r}")
+        raise InvalidParameterError(f"{name} must be a sequence of numbers, got {values!r}", name)
     seq = values.ravel().tolist() if isinstance(values, np.ndarray) else list(values)
     out = [number(f"{name}[{i}]", v, minimum=minimum, strict=strict) for i, v in enumerate(seq)]
     if not out:
-        raise InvalidParameterError(f"{name} needs at least one value")
+        raise InvalidParameterError(f"{name} needs at least one value", name)
     return out

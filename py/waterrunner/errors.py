@@ -14,7 +14,16 @@ class WaterrunnerError(Exception):
 
 
 class InvalidParameterError(WaterrunnerError, ValueError):
-    """A parameter, option or argument has an invalid value; the message names it."""
+    """A parameter, option or argument has an invalid value; the message names it, and
+    :attr:`name` holds that name as data (``"ei"``, ``"reward.energy"``, ``"actions"``; None when
+    the error is about no single field), so that a caller can map it to its own argument."""
+
+    def __init__(self, message: str, name: str | None = None) -> None:
+        super().__init__(message)
+        self.name = name
+
+    def __reduce__(self) -> tuple[type, tuple[str, str | None]]:
+        return type(self), (str(self), self.name)
 
 
 class SimulationDivergedError(WaterrunnerError, RuntimeError):

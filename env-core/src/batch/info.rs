@@ -5,6 +5,45 @@ use crate::env::StepInfo;
 use crate::error::ModelError;
 use crate::spatial::LEGS;
 
+/// The keys of the environment's `info` (the Python envs' info dicts), in order: the reward
+/// terms, speed, power and energy, the per-motor arrays, progress, surface and how the episode
+/// ended. [`BatchInfo::columns`] also has `steps`, the control steps since the reset.
+pub const INFO_KEYS: [&str; 18] = [
+    "reward_forward",
+    "reward_energy",
+    "reward_attitude",
+    "reward_alive",
+    "forward_speed",
+    "power",
+    "energy",
+    "motor_voltage",
+    "motor_current",
+    "motor_torque",
+    "motor_speed",
+    "motor_power",
+    "distance",
+    "body_surface",
+    "is_success",
+    "flipped",
+    "sank",
+    "diverged",
+];
+
+/// One array of [`BatchInfo`], by its element type.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Column<'a> {
+    /// One real (float32) per robot.
+    Real(&'a [f32]),
+    /// Four reals per robot (FL, FR, HL, HR), robot-major.
+    PerMotor(&'a [f32]),
+    /// A code per robot (the surface: 0 ground, 1 water).
+    Code(&'a [u8]),
+    /// A flag per robot.
+    Flag(&'a [bool]),
+    /// A count per robot.
+    Count(&'a [u32]),
+}
+
 /// One entry per robot in each array, for the last control step (or the reset). Reward terms
 /// are the weighted ones, whose sum is the reward ([`crate::env::reward`]).
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -75,33 +114,48 @@ impl BatchInfo {
         }
     }
 
+    /// Every array with its key, in the order of [`INFO_KEYS`] then `steps` (the binding
+    /// walks this to build the Python info dict).
+    pub fn columns(&self) -> [(&'static str, Column<'_>); 19] {
+        use Column::*;
+        [
+            ("reward_forward", Real(&self.reward_forward)),
+            ("reward_energy", Real(&self.reward_energy)),
+            ("reward_attitude", Real(&self.reward_attitude)),
+            ("reward_alive", Real(&self.reward_alive)),
+            ("forward_speed", Real(&self.forward_speed)),
+            ("power", Real(&self.power)),
+            ("energy", Real(&self.energy)),
+            ("motor_voltage", PerMotor(&self.motor_voltage)),
+            ("motor_current", PerMotor(&self.motor_current)),
+            ("motor_torque", PerMotor(&self.motor_torque)),
+            ("motor_speed", PerMotor(&self.motor_speed)),
+            ("motor_power", PerMotor(&self.motor_power)),
+            ("distance", Real(&self.distance)),
+            ("body_surface", Code(&self.body_surface)),
+            ("is_success", Flag(&self.is_success)),
+            ("flipped", Flag(&self.flipped)),
+            ("sank", Flag(&self.sank)),
+            ("diverged", Flag(&self.diverged)),
+            ("steps", Count(&self.steps)),
+        ]
+    }
+
     /// Check that every array has `n` entries (the error names the first that does not).
     pub(crate) fn check_len(&self, n: usize) -> Result<(), ModelError> {
-        let lens = [
-            ("info.reward_forward", self.reward_forward.len(), n),
-            ("info.reward_energy", self.reward_energy.len(), n),
-            ("info.reward_attitude", self.reward_attitude.len(), n),
-            ("info.reward_alive", self.reward_alive.len(), n),
-            ("info.forward_speed", self.forward_speed.len(), n),
-            ("info.power", self.power.len(), n),
-            ("info.energy", self.energy.len(), n),
-            ("info.motor_voltage", self.motor_voltage.len(), LEGS * n),
-            ("info.motor_current", self.motor_current.len(), LEGS * n),
-            ("info.motor_torque", self.motor_torque.len(), LEGS * n),
-            ("info.motor_speed", self.motor_speed.len(), LEGS * n),
-            ("info.motor_power", self.motor_power.len(), LEGS * n),
-            ("info.distance", self.distance.len(), n),
-            ("info.body_surface", self.body_surface.len(), n),
-            ("info.is_success", self.is_success.len(), n),
-            ("info.flipped", self.flipped.len(), n),
-            ("info.sank", self.sank.len(), n),
-            ("info.diverged", self.diverged.len(), n),
-            ("info.steps", self.steps.len(), n),
-        ];
-        match lens.iter().find(|(_, len, expected)| len != expected) {
-            Some(&(name, len, expected)) => Err(ModelError::buffer(name, expected, len)),
-            None => Ok(()),
+        for (key, column) in self.columns() {
+            let (len, expected) = match column {
+                Column::Real(v) => (v.len(), n),
+                Column::PerMotor(v) => (v.len(), LEGS * n),
+                Column::Code(v) => (v.len(), n),
+                Column::Flag(v) => (v.len(), n),
+                Column::Count(v) => (v.len(), n),
+            };
+            if len != expected {
+                return Err(ModelError::buffer(&format!("info.{key}"), expected, len));
+            }
         }
+        Ok(())
     }
 
     /// Write robot `i`'s entries.

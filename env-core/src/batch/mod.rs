@@ -5,5 +5,5 @@
 mod info;
 mod robots;
 
-pub use info::BatchInfo;
+pub use info::{BatchInfo, Column, INFO_KEYS};
 pub use robots::Batch;

@@ -40,17 +40,20 @@
 //! ```
 
 use crate::batch::BatchInfo;
-use crate::env::action::{command_of, first_non_finite, ACTION_DIM};
+use crate::env::action::{command_of, ACTION_DIM};
 use crate::env::{EnvConfig, RobotEnv, RobotState, StepInfo, OBS_DIM};
 use crate::error::ModelError;
 use crate::parallel;
 use crate::rng::Rng;
+use crate::spatial::Command;
 
 /// N robots sharing one configuration.
 #[derive(Debug, Clone)]
 pub struct Batch {
     env: RobotEnv,
     robots: Vec<RobotState>,
+    /// Each robot's command of the step in progress (preallocated: stepping allocates nothing).
+    commands: Vec<Command>,
 }
 
 fn check(name: &str, expected: usize, got: usize) -> Result<(), ModelError> {
@@ -69,7 +72,7 @@ impl Batch {
         }
         let env = RobotEnv::new(config)?;
         let robots = (0..n).map(|i| env.reset(Rng::for_robot(0, i as u64))).collect::<Result<Vec<_>, _>>()?;
-        Ok(Self { env, robots })
+        Ok(Self { env, robots, commands: vec![Command::pronk(0.0); n] })
     }
 
     /// Number of robots.
@@ -179,18 +182,13 @@ impl Batch {
         check("reward_out", n, reward_out.len())?;
         check("terminated_out", n, terminated_out.len())?;
         check("truncated_out", n, truncated_out.len())?;
-        for (robot, a) in actions.chunks_exact(ACTION_DIM).enumerate() {
-            if let Some(element) = first_non_finite(a) {
-                return Err(ModelError::NonFiniteAction { robot, element, value: a[element] as f64 });
-            }
+        // Every action is checked (and clipped) before any robot moves.
+        for (robot, (a, command)) in actions.chunks_exact(ACTION_DIM).zip(&mut self.commands).enumerate() {
+            *command = command_of(a, robot)?;
         }
-        let env = &self.env;
+        let (env, commands) = (&self.env, &self.commands);
         parallel::for_each_with_chunk(&mut self.robots, obs_out, OBS_DIM, |i, robot, obs| {
-            let action = &actions[i * ACTION_DIM..(i + 1) * ACTION_DIM];
-            // Checked above: every action is finite and has the right length.
-            if let Ok(command) = command_of(action, i) {
-                env.advance(robot, &command, obs);
-            }
+            env.advance(robot, &commands[i], obs);
         });
         for (i, robot) in self.robots.iter().enumerate() {
             reward_out[i] = robot.info.reward as f32;

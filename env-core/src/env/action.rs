@@ -36,19 +36,15 @@ pub const FREQ_MIN_HZ: Real = 1.0;
 /// Running frequency at action +1 (Hz).
 pub const FREQ_MAX_HZ: Real = 12.0;
 
-/// The index of the first non-finite element of `action`, if any.
-#[inline]
-pub fn first_non_finite(action: &[f32]) -> Option<usize> {
-    action.iter().position(|a| !a.is_finite())
-}
-
-/// The command of `action` (length [`ACTION_DIM`]) for robot `robot` (named in the error).
+/// The command of `action` (length [`ACTION_DIM`]) for robot `robot` (named in the error): the
+/// one place where an action is checked (finite) and clipped to [−1, 1], for a single robot
+/// ([`crate::env::RobotEnv::step`]) and for a batch, which checks every robot's before any moves.
 #[inline]
 pub fn command_of(action: &[f32], robot: usize) -> Result<Command, ModelError> {
     if action.len() != ACTION_DIM {
         return Err(ModelError::buffer("action", ACTION_DIM, action.len()));
     }
-    if let Some(element) = first_non_finite(action) {
+    if let Some(element) = action.iter().position(|a| !a.is_finite()) {
         return Err(ModelError::NonFiniteAction { robot, element, value: action[element] as Real });
     }
     let a = |i: usize| (action[i] as Real).clamp(-1.0, 1.0);

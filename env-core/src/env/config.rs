@@ -15,6 +15,8 @@
 //! # Ok::<(), env_core::ModelError>(())
 //! ```
 
+use crate::config_struct;
+use crate::env::schema::{wrong_kind, Field, Group, Kind, Rule, Value};
 use crate::error::ModelError;
 use crate::math::Real;
 use crate::params::Params;
@@ -42,44 +44,19 @@ impl UniformRange {
     pub fn sample(&self, rng: &mut Rng) -> Real {
         rng.uniform(self.low, self.high)
     }
-
-    fn validate(&self, name: &str, min_exclusive: Option<Real>) -> Result<(), ModelError> {
-        for v in [self.low, self.high] {
-            if !v.is_finite() {
-                return Err(ModelError::option(name, v, "range ends must be finite"));
-            }
-        }
-        if self.low > self.high {
-            return Err(ModelError::option(name, self.low, &format!("low must be <= high = {}", self.high)));
-        }
-        if let Some(min) = min_exclusive {
-            if self.low <= min {
-                return Err(ModelError::option(name, self.low, &format!("must be > {min}")));
-            }
-        }
-        Ok(())
-    }
 }
 
-/// Segment length ranges of the `mixed` track: ground, water, ground, each length drawn per
-/// episode from the robot's RNG.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MixedTrack {
-    /// First (start) ground segment length (m) (default: 0.5 … 1.5).
-    pub first_ground: UniformRange,
-    /// Water segment length (m) (default: 1 … 3).
-    pub water: UniformRange,
-    /// Last ground segment length (m) (default: 0.5 … 1.5).
-    pub last_ground: UniformRange,
-}
-
-impl Default for MixedTrack {
-    fn default() -> Self {
-        Self {
-            first_ground: UniformRange::new(0.5, 1.5),
-            water: UniformRange::new(1.0, 3.0),
-            last_ground: UniformRange::new(0.5, 1.5),
-        }
+config_struct! {
+    /// Segment length ranges of the `mixed` track: ground, water, ground, each length drawn per
+    /// episode from the robot's RNG.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct MixedTrack {
+        /// Length range of the first (start) ground segment.
+        first_ground: UniformRange = UniformRange::new(0.5, 1.5), "m", Rule::PositiveRange;
+        /// Length range of the water segment.
+        water: UniformRange = UniformRange::new(1.0, 3.0), "m", Rule::PositiveRange;
+        /// Length range of the last ground segment.
+        last_ground: UniformRange = UniformRange::new(0.5, 1.5), "m", Rule::PositiveRange;
     }
 }
 
@@ -142,11 +119,7 @@ impl TerrainPreset {
     fn validate(&self) -> Result<(), ModelError> {
         match self {
             Self::Ground | Self::Water => Ok(()),
-            Self::Mixed(t) => {
-                t.first_ground.validate("terrain.mixed.first_ground", Some(0.0))?;
-                t.water.validate("terrain.mixed.water", Some(0.0))?;
-                t.last_ground.validate("terrain.mixed.last_ground", Some(0.0))
-            }
+            Self::Mixed(track) => track.check("mixed_track"),
             Self::Segments(parts) => Terrain::from_segments(parts).map(|_| ()),
         }
     }
@@ -165,97 +138,81 @@ impl std::str::FromStr for TerrainPreset {
     }
 }
 
-/// Reward weights (see [`crate::env::reward`] for the terms). Each must be finite and ≥ 0; the
-/// signs are fixed by the formula.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RewardWeights {
-    /// w_v, per m/s of mean forward (+x) COM speed over the control step (default: 1.0).
-    pub forward_speed: Real,
-    /// w_e, per W of mean electrical power drawn over the control step (default: 0.05;
-    /// the robot draws ≈ 4.5 W trotting on ground at 7 Hz, ≈ 4.8 W on water at 9 Hz).
-    pub energy: Real,
-    /// w_a, per rad² of roll² + pitch² at the end of the control step (default: 0.5).
-    pub attitude: Real,
-    /// Bonus per control step that does not end in a failure (flip, sinking, divergence)
-    /// (default: 0.1).
-    pub alive: Real,
-}
-
-impl Default for RewardWeights {
-    fn default() -> Self {
-        Self { forward_speed: 1.0, energy: 0.05, attitude: 0.5, alive: 0.1 }
+config_struct! {
+    /// Reward weights (see [`crate::env::reward`] for the terms). Each must be finite and ≥ 0; the
+    /// signs are fixed by the formula.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct RewardWeights {
+        /// w_v, per m/s of mean forward (+x) COM speed over the control step.
+        forward_speed: Real = 1.0, "1/(m/s)", Rule::NonNegative;
+        /// w_e, per W of mean electrical power drawn over the control step (the robot draws
+        /// ≈ 4.5 W trotting on ground at 7 Hz, ≈ 4.8 W on water at 9 Hz).
+        energy: Real = 0.05, "1/W", Rule::NonNegative;
+        /// w_a, per rad² of roll² + pitch² at the end of the control step.
+        attitude: Real = 0.5, "1/rad²", Rule::NonNegative;
+        /// Bonus per control step that does not end in a failure (flip, sinking, divergence).
+        alive: Real = 0.1, "", Rule::NonNegative;
     }
 }
 
-/// When an episode fails by tipping over. Sinking (the body's top more than the `sink_depth`
-/// parameter under water, `StepReport::sunk`) and a non-finite state always end it too.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Termination {
-    /// Largest |roll| (rad), in (0, π] (default: 60°).
-    pub max_roll: Real,
-    /// Largest |pitch| (rad), in (0, π/2] (default: 60°).
-    pub max_pitch: Real,
-}
-
-impl Default for Termination {
-    fn default() -> Self {
-        Self { max_roll: 60.0_f64.to_radians(), max_pitch: 60.0_f64.to_radians() }
+config_struct! {
+    /// When an episode fails by tipping over. Sinking (the body's top more than the `sink_depth`
+    /// parameter under water, `StepReport::sunk`) and a non-finite state always end it too.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Termination {
+        /// Largest |roll| (60°), in (0, π].
+        max_roll: Real = 60.0_f64.to_radians(), "rad", Rule::UpTo(std::f64::consts::PI);
+        /// Largest |pitch| (60°), in (0, π/2].
+        max_pitch: Real = 60.0_f64.to_radians(), "rad", Rule::UpTo(std::f64::consts::FRAC_PI_2);
     }
 }
 
-/// Domain randomisation, opt-in (all `None` by default): each `Some(range)` replaces that
-/// [`Params`] field by a uniform draw from `range` (absolute values, SI units) at every reset.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Randomization {
-    /// Flexural rigidity EI of the footpads (N m²).
-    pub ei: Option<UniformRange>,
-    /// Pad joint damping K_d (N m s/rad).
-    pub k_d: Option<UniformRange>,
-    /// Kinetic friction coefficient μ_k (must stay ≤ `params.mu_s`).
-    pub mu_k: Option<UniformRange>,
-    /// Robot mass m_r (kg).
-    pub robot_mass: Option<UniformRange>,
-    /// Water drag coefficient C_D*.
-    pub c_d_star: Option<UniformRange>,
+config_struct! {
+    /// Domain randomisation, opt-in (all `None` by default): each `Some(range)` replaces the
+    /// [`Params`] field of the same name by a uniform draw from `range` (absolute values, SI
+    /// units) at every reset. A new randomisable parameter is one row here.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Randomization {
+        /// Flexural rigidity EI of the footpads.
+        ei: Option<UniformRange> = None, "N m²", Rule::ParamRange;
+        /// Pad joint damping K_d.
+        k_d: Option<UniformRange> = None, "N m s/rad", Rule::ParamRange;
+        /// Kinetic friction coefficient μ_k (must stay ≤ `params.mu_s`).
+        mu_k: Option<UniformRange> = None, "", Rule::ParamRange;
+        /// Robot mass m_r.
+        robot_mass: Option<UniformRange> = None, "kg", Rule::ParamRange;
+        /// Water drag coefficient C_D*.
+        c_d_star: Option<UniformRange> = None, "", Rule::ParamRange;
+    }
 }
 
 impl Randomization {
-    /// The randomisable [`Params`] fields, in the order they are drawn.
-    pub const FIELDS: [&'static str; 5] = ["ei", "k_d", "mu_k", "robot_mass", "c_d_star"];
-
-    /// The ranges in the order of [`Randomization::FIELDS`].
-    pub fn ranges(&self) -> [Option<UniformRange>; 5] {
-        [self.ei, self.k_d, self.mu_k, self.robot_mass, self.c_d_star]
-    }
-
     /// Whether any field is randomised.
     pub fn is_enabled(&self) -> bool {
-        self.ranges().iter().any(Option::is_some)
+        Self::FIELDS.iter().any(|f| self.get(f.name) != Some(Value::OptionalRange(None)))
     }
 
     /// Draw the randomised fields into `params`. Always consumes exactly one draw per field of
-    /// [`Randomization::FIELDS`], randomised or not, so that the rest of the episode's stream
-    /// does not depend on which fields are on.
+    /// the table, randomised or not, so that the rest of the episode's stream does not depend
+    /// on which fields are on.
     pub fn apply(&self, params: &mut Params, rng: &mut Rng) {
-        let fields =
-            [&mut params.ei, &mut params.k_d, &mut params.mu_k, &mut params.robot_mass, &mut params.c_d_star];
-        for (field, range) in fields.into_iter().zip(self.ranges()) {
+        for f in Self::FIELDS {
             let u = rng.unit();
-            if let Some(r) = range {
-                *field = r.low + (r.high - r.low) * u;
+            if let Some(Value::OptionalRange(Some(r))) = self.get(f.name) {
+                params.set(f.name, r.low + (r.high - r.low) * u).expect("randomised fields are parameters");
             }
         }
     }
 
     fn validate(&self, base: &Params) -> Result<(), ModelError> {
-        for (name, range) in Self::FIELDS.iter().zip(self.ranges()) {
-            let Some(r) = range else { continue };
-            let label = format!("randomization.{name}");
-            r.validate(&label, None)?;
+        self.check("randomization")?;
+        for f in Self::FIELDS {
+            let Some(Value::OptionalRange(Some(r))) = self.get(f.name) else { continue };
+            let label = format!("randomization.{}", f.name);
             // Every rule of these fields (and μ_k ≤ μ_s) holds on an interval: the ends suffice.
             for end in [r.low, r.high] {
                 let mut p = base.clone();
-                p.set(name, end)?;
+                p.set(f.name, end)?;
                 if let Err(e) = p.validate() {
                     return Err(ModelError::option(&label, end, &e.to_string()));
                 }
@@ -265,113 +222,102 @@ impl Randomization {
     }
 }
 
-/// Random perturbations of the start state, drawn from the robot's RNG at each reset (docs/model.md
-/// §9.6: on by default, so that no two episodes start alike; [`ResetNoise::OFF`] turns them
-/// off). Every amplitude must be finite and ≥ 0.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ResetNoise {
-    /// Reference (FL crank) phase: uniform in ±this (rad) around 0 (default: π, anywhere in
-    /// the turn).
-    pub crank_phase: Real,
-    /// Each crank's own phase error from the gait: uniform in ±this (rad) (default: 0.1).
-    pub crank_jitter: Real,
-    /// Heading (yaw): uniform in ±this (rad) (default: 0.05).
-    pub yaw: Real,
-    /// Horizontal COM velocity: each of v_x, v_y uniform in ±this (m/s) (default: 0).
-    pub velocity: Real,
-    /// Extra drop height of the lowest point: uniform in [0, this] (m) (default: 0.002).
-    pub height: Real,
-}
-
-impl Default for ResetNoise {
-    fn default() -> Self {
-        Self { crank_phase: std::f64::consts::PI, crank_jitter: 0.1, yaw: 0.05, velocity: 0.0, height: 0.002 }
+config_struct! {
+    /// Random perturbations of the start state, drawn from the robot's RNG at each reset
+    /// (docs/model.md §9.6: on by default, so that no two episodes start alike;
+    /// [`ResetNoise::OFF`] turns them off). Every amplitude must be finite and ≥ 0.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct ResetNoise {
+        /// Reference (FL crank) phase: uniform in ±this around 0 (π: anywhere in the turn).
+        crank_phase: Real = std::f64::consts::PI, "rad", Rule::NonNegative;
+        /// Each crank's own phase error from the gait: uniform in ±this.
+        crank_jitter: Real = 0.1, "rad", Rule::NonNegative;
+        /// Heading (yaw): uniform in ±this.
+        yaw: Real = 0.05, "rad", Rule::NonNegative;
+        /// Horizontal COM velocity: each of v_x, v_y uniform in ±this.
+        velocity: Real = 0.0, "m/s", Rule::NonNegative;
+        /// Extra drop height of the lowest point: uniform in [0, this].
+        height: Real = 0.002, "m", Rule::NonNegative;
     }
 }
 
 impl ResetNoise {
     /// No perturbation: every episode of a fixed track starts the same.
     pub const OFF: Self = Self { crank_phase: 0.0, crank_jitter: 0.0, yaw: 0.0, velocity: 0.0, height: 0.0 };
+}
 
-    fn validate(&self) -> Result<(), ModelError> {
-        let fields = [
-            ("reset_noise.crank_phase", self.crank_phase),
-            ("reset_noise.crank_jitter", self.crank_jitter),
-            ("reset_noise.yaw", self.yaw),
-            ("reset_noise.velocity", self.velocity),
-            ("reset_noise.height", self.height),
-        ];
-        for (name, v) in fields {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(ModelError::option(name, v, "must be finite and >= 0"));
-            }
+config_struct! {
+    /// Everything that defines the environment. Build with `EnvConfig::default()` and struct
+    /// update syntax; every constructor that takes one calls [`EnvConfig::validate`]. The
+    /// bindings read and write it by key through [`EnvConfig::schema`], [`EnvConfig::get`] and
+    /// [`EnvConfig::set`].
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct EnvConfig {
+        /// Control step: one action is held this long; a whole multiple of `dt` (checked to
+        /// 1e-9 relative after rounding).
+        control_dt: Real = 0.05, "s", Rule::Positive;
+        /// Physics step, chosen by the spatial convergence study (README, `cargo run --release
+        /// -p env-core --example spatial_convergence`: gait statistics on water within 2 % of a
+        /// 50 µs reference; 2.5e-4 for 1 %).
+        dt: Real = 6.25e-4, "s", Rule::Positive;
+        /// Frequency of the trot that is the command at reset, before the first action. A start
+        /// on ground is at rest with the cranks still (the policy spins the motors up); a start
+        /// on water is a running start, the cranks already turning at this frequency (a trot
+        /// that runs on water; docs/model.md §9.6). At most `params.motor_max_freq_hz`.
+        initial_freq_hz: Real = 9.0, "Hz", Rule::NonNegative;
+        /// Forward COM speed of a running start on water (about the speed a trot settles at
+        /// there; a robot at rest on water sinks before its legs lift it).
+        start_speed: Real = 1.0, "m/s", Rule::NonNegative;
+        /// Clearance of the robot's lowest point above the surface at reset (0: just touching).
+        reset_clearance: Real = 0.0, "m", Rule::NonNegative;
+        parts {
+            /// Robot parameters (default: [`Params::default`]); the randomised fields are redrawn
+            /// per episode when [`EnvConfig::randomization`] says so.
+            params: Params = Params::default();
+            /// Switches of the spatial model (default: [`SpatialOptions::default`]: free body,
+            /// tail, body contact, DC motors).
+            options: SpatialOptions = SpatialOptions::default();
+            /// The track (default: [`TerrainPreset::mixed`]).
+            terrain: TerrainPreset = TerrainPreset::default();
+            /// Reward weights.
+            reward: RewardWeights = RewardWeights::default();
+            /// Tip-over thresholds.
+            termination: Termination = Termination::default();
+            /// Domain randomisation (off by default).
+            randomization: Randomization = Randomization::default();
+            /// Reset perturbations (on by default, see [`ResetNoise`]).
+            reset_noise: ResetNoise = ResetNoise::default();
+            /// Truncation after this many control steps without another end (default: `None`,
+            /// never; the vector env sets it from its `max_episode_steps`).
+            max_steps: Option<u32> = None;
         }
-        Ok(())
     }
 }
 
-/// Everything that defines the environment. Build with `EnvConfig::default()` and struct update
-/// syntax; every constructor that takes one calls [`EnvConfig::validate`].
+/// One row of [`EnvConfig::schema`]: a config field by its full key.
 #[derive(Debug, Clone, PartialEq)]
-pub struct EnvConfig {
-    /// Robot parameters (default: [`Params::default`]); the randomised fields are redrawn per
-    /// episode when [`EnvConfig::randomization`] says so.
-    pub params: Params,
-    /// Switches of the spatial model (default: [`SpatialOptions::default`]: free body, tail,
-    /// body contact).
-    pub options: SpatialOptions,
-    /// The track (default: [`TerrainPreset::mixed`]).
-    pub terrain: TerrainPreset,
-    /// Control step (s): one action is held this long (default: 0.05).
-    pub control_dt: Real,
-    /// Physics step (s) (default: 6.25e-4, chosen by the spatial convergence study — README,
-    /// `cargo run --release -p env-core --example spatial_convergence`: gait statistics on water
-    /// within 2 % of a 50 µs reference; 2.5e-4 for 1 %). `control_dt` must be a whole multiple
-    /// of it
-    /// (checked to 1e-9 relative after rounding).
-    pub dt: Real,
-    /// Reward weights.
-    pub reward: RewardWeights,
-    /// Tip-over thresholds.
-    pub termination: Termination,
-    /// Domain randomisation (off by default).
-    pub randomization: Randomization,
-    /// Reset perturbations (on by default, see [`ResetNoise`]).
-    pub reset_noise: ResetNoise,
-    /// Frequency (Hz) of the trot that is the command at reset, before the first action. A
-    /// start on ground is at rest with the cranks still (the policy spins the motors up); a
-    /// start on water is a running start, the cranks already turning at this frequency
-    /// (default: 9, a trot that runs on water; docs/model.md §9.6).
-    pub initial_freq_hz: Real,
-    /// Forward COM speed (m/s) of a running start on water (default: 1.0, about the speed a
-    /// trot settles at there; a robot at rest on water sinks before its legs lift it).
-    pub start_speed: Real,
-    /// Clearance (m) of the robot's lowest point above the surface at reset (default: 0: just
-    /// touching).
-    pub reset_clearance: Real,
-    /// Optional truncation after this many control steps (default: `None`; time limits are the
-    /// Python vector env's job).
-    pub max_steps: Option<u32>,
+pub struct SchemaRow {
+    /// Dotted key: `control_dt`, `reward.energy`, `mixed_track.water`, `params.ei`, …
+    pub key: String,
+    /// The field's table entry (name, kind, unit, rule, doc).
+    pub field: Field,
+    /// Its default.
+    pub default: Value,
 }
 
-impl Default for EnvConfig {
-    fn default() -> Self {
-        Self {
-            params: Params::default(),
-            options: SpatialOptions::default(),
-            terrain: TerrainPreset::default(),
-            control_dt: 0.05,
-            dt: 6.25e-4,
-            reward: RewardWeights::default(),
-            termination: Termination::default(),
-            randomization: Randomization::default(),
-            reset_noise: ResetNoise::default(),
-            initial_freq_hz: 9.0,
-            start_speed: 1.0,
-            reset_clearance: 0.0,
-            max_steps: None,
-        }
-    }
+/// The groups of [`EnvConfig`] that the schema walks, by their key: the top-level fields (""),
+/// then each nested table. `params` (Table I, [`Params`]) and `terrain` have their own forms.
+pub const GROUPS: [&str; 6] = ["", "reward", "termination", "randomization", "reset_noise", "options"];
+
+/// The top-level keys of the configuration as the bindings take them (the Python envs'
+/// keyword arguments), in order: the track, the top-level fields, the nested tables (dicts),
+/// the parameters.
+pub fn config_keys() -> Vec<&'static str> {
+    let mut keys = vec!["terrain", "mixed_track"];
+    keys.extend(<EnvConfig as Group>::FIELDS.iter().map(|f| f.name));
+    keys.extend(&GROUPS[1..GROUPS.len() - 1]);
+    keys.extend(["params", GROUPS[GROUPS.len() - 1]]);
+    keys
 }
 
 impl EnvConfig {
@@ -380,15 +326,7 @@ impl EnvConfig {
     /// of physics steps per control step.
     pub fn validate(&self) -> Result<u32, ModelError> {
         self.params.validate()?;
-        let positive = |name: &str, v: Real| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(ModelError::option(name, v, "must be finite and > 0"))
-            }
-        };
-        positive("dt", self.dt)?;
-        positive("control_dt", self.control_dt)?;
+        self.check("")?;
         let ratio = (self.control_dt / self.dt).round();
         if ratio < 1.0
             || ratio > u32::MAX as Real
@@ -400,50 +338,147 @@ impl EnvConfig {
                 &format!("must be a whole multiple of dt = {} s", self.dt),
             ));
         }
-        let w = &self.reward;
-        let weights = [
-            ("reward.forward_speed", w.forward_speed),
-            ("reward.energy", w.energy),
-            ("reward.attitude", w.attitude),
-            ("reward.alive", w.alive),
-        ];
-        for (name, v) in weights {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(ModelError::option(name, v, "must be finite and >= 0"));
-            }
-        }
-        let t = &self.termination;
-        if !(t.max_roll > 0.0 && t.max_roll <= std::f64::consts::PI) {
-            return Err(ModelError::option("termination.max_roll", t.max_roll, "must be in (0, pi]"));
-        }
-        if !(t.max_pitch > 0.0 && t.max_pitch <= std::f64::consts::FRAC_PI_2) {
-            return Err(ModelError::option("termination.max_pitch", t.max_pitch, "must be in (0, pi/2]"));
-        }
+        self.reward.check("reward")?;
+        self.termination.check("termination")?;
         self.terrain.validate()?;
         self.randomization.validate(&self.params)?;
-        self.reset_noise.validate()?;
+        self.reset_noise.check("reset_noise")?;
         let f = self.initial_freq_hz;
-        if !(f.is_finite() && f >= 0.0 && f <= self.params.motor_max_freq_hz) {
+        if f > self.params.motor_max_freq_hz {
             return Err(ModelError::option(
                 "initial_freq_hz",
                 f,
                 &format!("must be in [0, motor_max_freq_hz = {}]", self.params.motor_max_freq_hz),
             ));
         }
-        if !(self.start_speed.is_finite() && self.start_speed >= 0.0) {
-            return Err(ModelError::option("start_speed", self.start_speed, "must be finite and >= 0"));
-        }
-        if !(self.reset_clearance.is_finite() && self.reset_clearance >= 0.0) {
-            return Err(ModelError::option(
-                "reset_clearance",
-                self.reset_clearance,
-                "must be finite and >= 0",
-            ));
-        }
         if self.max_steps == Some(0) {
             return Err(ModelError::option("max_steps", 0.0, "must be >= 1 (or None)"));
         }
         Ok(ratio as u32)
+    }
+
+    /// The table of a group of [`GROUPS`] (or `mixed_track`).
+    fn group_fields(group: &str) -> &'static [Field] {
+        match group {
+            "options" => SpatialOptions::FIELDS,
+            "reward" => RewardWeights::FIELDS,
+            "termination" => Termination::FIELDS,
+            "randomization" => Randomization::FIELDS,
+            "reset_noise" => ResetNoise::FIELDS,
+            "mixed_track" => MixedTrack::FIELDS,
+            _ => &[],
+        }
+    }
+
+    /// Every field of the tables with its full key and default, in the order of
+    /// [`config_keys`]: `mixed_track.*`, the top-level fields, the nested tables, the
+    /// parameters as `params.<name>` (kind real; rule and unit in their doc line), `options.*`.
+    pub fn schema() -> Vec<SchemaRow> {
+        let d = Self::default();
+        let mut rows = Vec::new();
+        for key in config_keys() {
+            match key {
+                "terrain" => {}
+                "params" => {
+                    for (name, value) in d.params.to_pairs() {
+                        let field = Field {
+                            name,
+                            kind: Kind::Real,
+                            unit: "",
+                            rule: Rule::Any,
+                            doc: Params::doc(name),
+                        };
+                        rows.push(SchemaRow {
+                            key: format!("params.{name}"),
+                            field,
+                            default: Value::Real(value),
+                        });
+                    }
+                }
+                group => {
+                    let fields = Self::group_fields(group);
+                    let top = <Self as Group>::FIELDS.iter().filter(|f| f.name == group);
+                    for field in fields.iter().chain(top) {
+                        let key = if fields.is_empty() {
+                            group.to_owned()
+                        } else {
+                            format!("{group}.{}", field.name)
+                        };
+                        let default = d.get(&key).expect("a table field has a value");
+                        rows.push(SchemaRow { key, field: *field, default });
+                    }
+                }
+            }
+        }
+        rows
+    }
+
+    /// The value of the field at `key` (`control_dt`, `reward.energy`, `mixed_track.water`,
+    /// `params.ei`, …). `mixed_track.*` reads the default ranges when the track is not `mixed`.
+    pub fn get(&self, key: &str) -> Result<Value, ModelError> {
+        let (group, name) = key.rsplit_once('.').unwrap_or(("", key));
+        let value = match group {
+            "" => <Self as Group>::get(self, name),
+            "options" => self.options.get(name),
+            "reward" => self.reward.get(name),
+            "termination" => self.termination.get(name),
+            "randomization" => self.randomization.get(name),
+            "reset_noise" => self.reset_noise.get(name),
+            "mixed_track" => match &self.terrain {
+                TerrainPreset::Mixed(track) => track.get(name),
+                _ => MixedTrack::default().get(name),
+            },
+            "params" => return self.params.get(name).map(Value::Real),
+            _ => None,
+        };
+        value.ok_or_else(|| Self::unknown(key))
+    }
+
+    /// Set the field at `key` (see [`EnvConfig::get`]) to `value`, not yet validated. An unknown
+    /// key or a value of the wrong kind is an error naming `key`; `mixed_track.*` needs the
+    /// `mixed` track.
+    pub fn set(&mut self, key: &str, value: Value) -> Result<(), ModelError> {
+        let (group, name) = key.rsplit_once('.').unwrap_or(("", key));
+        let known = match group {
+            "" => <Self as Group>::set(self, key, name, value)?,
+            "options" => self.options.set(key, name, value)?,
+            "reward" => self.reward.set(key, name, value)?,
+            "termination" => self.termination.set(key, name, value)?,
+            "randomization" => self.randomization.set(key, name, value)?,
+            "reset_noise" => self.reset_noise.set(key, name, value)?,
+            "mixed_track" => match &mut self.terrain {
+                TerrainPreset::Mixed(track) => track.set(key, name, value)?,
+                _ => {
+                    return Err(ModelError::option_text(
+                        key,
+                        &format!("{value:?}"),
+                        "applies only to terrain='mixed'",
+                    ))
+                }
+            },
+            "params" => {
+                let Value::Real(v) = value else { return Err(wrong_kind(key, Kind::Real, value)) };
+                self.params.set(name, v).map(|_| true)?
+            }
+            _ => false,
+        };
+        if known {
+            Ok(())
+        } else {
+            Err(Self::unknown(key))
+        }
+    }
+
+    fn unknown(key: &str) -> ModelError {
+        let (group, _) = key.rsplit_once('.').unwrap_or(("", key));
+        let names: Vec<&str> = if group == "params" {
+            Params::NAMES.to_vec()
+        } else if group.is_empty() {
+            config_keys()
+        } else {
+            Self::group_fields(group).iter().map(|f| f.name).collect()
+        };
+        ModelError::option_text(key, key, &format!("unknown key; expected one of {}", names.join(", ")))
     }
 }
 
@@ -465,6 +500,49 @@ mod tests {
         assert_eq!(c.validate().unwrap(), 10);
         let c = EnvConfig { control_dt: 1e-4, ..EnvConfig::default() };
         assert!(matches!(c.validate(), Err(ModelError::InvalidOption { name, .. }) if name == "control_dt"));
+    }
+
+    #[test]
+    fn the_schema_reads_and_writes_every_field_by_its_key() {
+        let rows = EnvConfig::schema();
+        let keys: Vec<&str> = rows.iter().map(|r| r.key.as_str()).collect();
+        for key in [
+            "control_dt",
+            "mixed_track.water",
+            "reward.energy",
+            "randomization.k_d",
+            "params.ei",
+            "options.tail",
+        ] {
+            assert!(keys.contains(&key), "{key} missing");
+        }
+        assert_eq!(rows.iter().filter(|r| r.key.starts_with("params.")).count(), Params::NAMES.len());
+        let d = EnvConfig::default();
+        assert_eq!(d.get("reward.energy").unwrap(), Value::Real(d.reward.energy));
+        assert_eq!(d.get("params.k_d").unwrap(), Value::Real(d.params.k_d));
+        let mut c = EnvConfig::default();
+        for row in &rows {
+            // Writing each default back changes nothing.
+            c.set(&row.key, row.default).unwrap();
+        }
+        assert_eq!(c, d);
+        c.set("reward.energy", Value::Real(0.2)).unwrap();
+        c.set("options.tail", Value::Bool(false)).unwrap();
+        c.set("mixed_track.water", Value::Range(UniformRange::new(2.0, 2.5))).unwrap();
+        c.set("randomization.ei", Value::Range(UniformRange::new(1e-3, 2e-3))).unwrap();
+        assert_eq!((c.reward.energy, c.options.tail), (0.2, false));
+        assert_eq!(c.randomization.ei, Some(UniformRange::new(1e-3, 2e-3)));
+        assert!(matches!(&c.terrain, TerrainPreset::Mixed(t) if t.water == UniformRange::new(2.0, 2.5)));
+        let named = |e: ModelError| match e {
+            ModelError::InvalidChoice { name, .. } | ModelError::InvalidOption { name, .. } => name,
+            other => panic!("{other}"),
+        };
+        assert_eq!(named(c.set("reward.nope", Value::Real(1.0)).unwrap_err()), "reward.nope");
+        assert_eq!(c.set("params.nope", Value::Real(1.0)), Err(ModelError::UnknownParam("nope".into())));
+        assert_eq!(named(c.set("dt", Value::Bool(true)).unwrap_err()), "dt");
+        c.terrain = TerrainPreset::Water;
+        assert_eq!(named(c.set("mixed_track.water", rows[0].default).unwrap_err()), "mixed_track.water");
+        assert_eq!(&config_keys()[..3], ["terrain", "mixed_track", "control_dt"]);
     }
 
     #[test]

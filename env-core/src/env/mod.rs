@@ -7,11 +7,14 @@ pub mod config;
 pub mod observation;
 pub mod reward;
 pub mod robot;
+pub mod schema;
 
 pub use action::{command_of, ACTION_DIM, ACTION_NAMES, FREQ_MAX_HZ, FREQ_MIN_HZ};
 pub use config::{
-    EnvConfig, MixedTrack, Randomization, ResetNoise, RewardWeights, Termination, TerrainPreset, UniformRange,
+    config_keys, EnvConfig, MixedTrack, Randomization, ResetNoise, RewardWeights, SchemaRow, Termination,
+    TerrainPreset, UniformRange, GROUPS,
 };
 pub use observation::{obs_idx, LOOKAHEAD_CLIP_M, OBS_DIM, OBS_NAMES};
 pub use reward::RewardTerms;
 pub use robot::{EpisodeEnd, MotorInfo, RobotEnv, RobotState, StepInfo};
+pub use schema::{Field, Group, Kind, Rule, Value};

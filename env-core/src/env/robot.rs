@@ -21,7 +21,8 @@
 //! the step, the state is the last finite one), the body's highest point `sink_depth` under
 //! water (`Sank`: `StepReport::sunk`, docs/model.md §9.4), |roll| or |pitch| beyond the thresholds (`Flipped`), the COM at
 //! or past the track's end x ≥ `Terrain::length()` (`Success`). After the control step,
-//! `max_steps` control steps without an end truncate the episode (`Truncated`).
+//! `max_steps` control steps truncate the episode (`Truncated` when nothing else ended it; the
+//! truncated flag also when a failure or success came on that step, as Gymnasium's `TimeLimit`).
 //!
 //! **After the end.** A finished robot stays finished until it is reset: a step leaves its state
 //! as it is, writes its final observation again, pays reward 0 and repeats its
@@ -96,6 +97,9 @@ pub struct StepInfo {
     pub steps: u32,
     /// How the episode ended, if it has.
     pub end: Option<EpisodeEnd>,
+    /// `steps` reached `max_steps`: truncated, also when the same step terminates (Gymnasium's
+    /// `TimeLimit` rule, so the vector env's truncations and `TimeLimit`'s agree).
+    pub at_limit: bool,
 }
 
 /// Each motor's voltage, current, torque, crank speed and electrical power at one instant.
@@ -130,9 +134,10 @@ impl StepInfo {
     pub fn terminated(&self) -> bool {
         matches!(self.end, Some(e) if e != EpisodeEnd::Truncated)
     }
-    /// Whether the episode was truncated.
+    /// Whether the episode was truncated: `max_steps` control steps since the reset, whatever
+    /// else ended it (as Gymnasium's `TimeLimit`).
     pub fn truncated(&self) -> bool {
-        self.end == Some(EpisodeEnd::Truncated)
+        self.at_limit
     }
     /// Whether it ended by reaching the end of the track.
     pub fn is_success(&self) -> bool {
@@ -353,7 +358,8 @@ impl RobotEnv {
         let energy = energy_total - energy_start;
         let (roll, pitch, _) = physics.orientation().euler_angles();
         let steps = state.info.steps + 1;
-        if end.is_none() && c.max_steps.is_some_and(|m| steps >= m) {
+        let at_limit = c.max_steps.is_some_and(|m| steps >= m);
+        if end.is_none() && at_limit {
             end = Some(EpisodeEnd::Truncated);
         }
         state.command = *command;
@@ -379,6 +385,7 @@ impl RobotEnv {
             contact,
             steps,
             end,
+            at_limit,
         };
         if !(terms.is_finite()
             && info.reward.is_finite()
@@ -418,6 +425,7 @@ fn blank_info(body_surface: Surface) -> StepInfo {
         contact: [false; LEGS],
         steps: 0,
         end: None,
+        at_limit: false,
     }
 }
 

@@ -1,12 +1,15 @@
-"""What the single and the vector env share: the config kwargs, the spaces, action and seed
-checks, and the info dict. Every number comes from the native core (``waterrunner._core``)."""
+"""What the single and the vector env share: the config keywords, the spaces, the action
+conversion, seed checks and the info dict. Every number comes from the native core
+(``waterrunner._core``)."""
 
 from __future__ import annotations
 
+import inspect
 import math
-from collections.abc import Mapping, Sequence
+import re
+from collections.abc import Callable, Mapping, Sequence
 from numbers import Integral
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 from gymnasium import spaces
@@ -15,36 +18,77 @@ from waterrunner import _core
 from waterrunner.errors import InvalidParameterError
 
 #: Keys of ``info`` (single env: Python scalars; vector env: arrays with ``_key`` masks), in
-#: the order of the docstring's table.
-INFO_KEYS = (
-    "reward_forward",
-    "reward_energy",
-    "reward_attitude",
-    "reward_alive",
-    "forward_speed",
-    "power",
-    "energy",
-    "motor_voltage",
-    "motor_current",
-    "motor_torque",
-    "motor_speed",
-    "motor_power",
-    "distance",
-    "body_surface",
-    "is_success",
-    "flipped",
-    "sank",
-    "diverged",
-)
+#: the order of the docstring's table: the core's list.
+INFO_KEYS: tuple[str, ...] = _core.INFO_KEYS
+
+#: The config keywords of both envs, in order: the core's list (``EnvConfig``'s keys).
+CONFIG_KEYS: tuple[str, ...] = _core.CONFIG_KEYS
+
+
+class EnvConfig(TypedDict, total=False):
+    """The config keywords that both envs take, typed (their names are ``_core.CONFIG_KEYS``, a
+    test checks it). Each defaults to None, the core's default (``default_env_config()``); the
+    docstring of :class:`~waterrunner.envs.water_runner_v0.WaterRunnerEnv` says what each means."""
+
+    terrain: str | Sequence[tuple[str, float]] | None
+    mixed_track: Mapping[str, tuple[float, float]] | None
+    control_dt: float | None
+    dt: float | None
+    initial_freq_hz: float | None
+    start_speed: float | None
+    reset_clearance: float | None
+    reward: Mapping[str, float] | None
+    termination: Mapping[str, float] | None
+    randomization: Mapping[str, tuple[float, float] | None] | None
+    reset_noise: Mapping[str, float] | None
+    params: Mapping[str, float] | None
+    options: Mapping[str, bool] | None
+
+
+def config_dict(owner: str, config: Mapping[str, Any]) -> dict[str, Any]:
+    """The config dict of the native batch from an env's keywords: those that are not None
+    (None keeps the core's default; the core checks every key, type and range once and names
+    the bad one). A keyword that is no config key is a ``TypeError``, as for any function."""
+    unknown = [k for k in config if k not in CONFIG_KEYS]
+    if unknown:
+        raise TypeError(f"{owner}() got an unexpected keyword argument {unknown[0]!r}")
+    return {k: v for k, v in config.items() if v is not None}
+
+
+def signature_with_config(init: Callable[..., None]) -> inspect.Signature:
+    """``init``'s signature with its ``**config`` spelled out as the config keywords (each
+    ``None``), for ``help()`` and ``inspect.signature``."""
+    sig = inspect.signature(init)
+    params = [p for p in sig.parameters.values() if p.kind is not inspect.Parameter.VAR_KEYWORD]
+    hints = EnvConfig.__annotations__
+    params += [
+        inspect.Parameter(k, inspect.Parameter.KEYWORD_ONLY, default=None, annotation=hints[k])
+        for k in CONFIG_KEYS
+    ]
+    return sig.replace(parameters=params)
+
+
+def _shown(value: Any) -> str:
+    """A default as the docstring's Arguments table writes it."""
+    if isinstance(value, str):
+        return f'"{value}"'
+    if isinstance(value, float):
+        return repr(value) if len(repr(value)) <= 8 else f"{value:.5g}"
+    if isinstance(value, tuple):
+        return "(" + ", ".join(_shown(v) for v in value) + ")"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f'"{k}": {_shown(v)}' for k, v in value.items()) + "}"
+    return repr(value)
+
+
+def with_defaults(doc: str, defaults: Mapping[str, Any]) -> str:
+    """``doc`` with each ``{default:KEY}`` replaced by the core's default of ``KEY``, so the
+    Arguments table shows the defaults in use (a field added to the core's table appears)."""
+    return re.sub(r"\{default:(\w+)\}", lambda m: _shown(defaults[m.group(1)]), doc)
+
 
 #: Seeds are unsigned 64-bit integers.
 SEED_LIMIT = 2**64
-
-
-def config_dict(kwargs: Mapping[str, Any]) -> dict[str, Any]:
-    """The config dict of the native batch: the kwargs that are not None (None keeps the core's
-    default; the core checks every key, type and range and names the bad one)."""
-    return {k: v for k, v in kwargs.items() if v is not None}
 
 
 #: The bound of the observation entries that have no narrower one: every observation is a
@@ -83,24 +127,21 @@ def spaces_of(config: Mapping[str, Any]) -> tuple[spaces.Box, spaces.Box]:
     return observation, action
 
 
-def as_actions(actions: object, shape: tuple[int, ...]) -> np.ndarray:
-    """``actions`` as a C-contiguous float32 array of ``shape``, refusing what is not real,
-    finite numbers of that shape (the message names ``actions``). Finite values outside
-    [-1, 1] are clipped (here for other dtypes, by the core for float32)."""
+def as_actions(actions: object) -> np.ndarray:
+    """``actions`` as a C-contiguous float32 array for the core, which checks the shape and that
+    every entry is finite (naming ``actions``) and clips to [-1, 1], once. Other real dtypes are
+    converted, finite values saturating at float32's range (so a finite value stays finite and
+    NaN or ±inf stays what it is)."""
     try:
         a = np.asarray(actions)
     except (TypeError, ValueError) as err:
-        raise InvalidParameterError(f"actions must be an array of shape {shape}: {err}") from None
+        raise InvalidParameterError(
+            f"actions must be an array of numbers: {err}", "actions"
+        ) from None
     if a.dtype.kind not in "fiu":
-        raise InvalidParameterError(f"actions must be real numbers, got dtype {a.dtype}")
-    if a.shape != shape:
-        raise InvalidParameterError(f"actions must have shape {shape}, got {a.shape}")
-    finite = np.isfinite(a)
-    if not finite.all():
-        where = tuple(int(i) for i in np.argwhere(~finite)[0])
-        raise InvalidParameterError(f"actions{list(where)} = {a[where]} is not finite")
+        raise InvalidParameterError(f"actions must be real numbers, got dtype {a.dtype}", "actions")
     if a.dtype != np.float32:
-        a = np.clip(a, -1.0, 1.0).astype(np.float32)
+        a = np.where(np.isinf(a), a, np.clip(a, -FLOAT32_MAX, FLOAT32_MAX)).astype(np.float32)
     return np.ascontiguousarray(a)
 
 

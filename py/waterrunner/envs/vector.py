@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, Unpack
 
 import gymnasium
 import numpy as np
@@ -41,14 +41,6 @@ def _autoreset_mode(value: object) -> AutoresetMode:
                 return mode
     choices = ", ".join(f"AutoresetMode.{m.name}" for m in AutoresetMode)
     raise InvalidParameterError(f"autoreset_mode must be one of {choices}, got {value!r}")
-
-
-def _check_max_steps(value: object) -> int | None:
-    if value is None:
-        return None
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
-        raise InvalidParameterError(f"max_episode_steps must be an int >= 1 or None, got {value!r}")
-    return int(value)
 
 
 def _check_count(name: str, value: object, allow_none: bool = False) -> int | None:
@@ -87,9 +79,8 @@ class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         num_threads: Run the batch on a dedicated pool of this many threads; None: rayon's
             global pool (one thread per core).
         render_mode: No rendering yet: only None.
-        terrain, mixed_track, control_dt, dt, reward, termination, randomization, reset_noise,
-        initial_freq_hz, start_speed, reset_clearance, params, options: The single env's
-            arguments.
+        **config: The single env's config keywords (``terrain``, ``control_dt``, ``reward``, …:
+            ``waterrunner.envs._common.EnvConfig``), each None for the core's default.
 
     Raises:
         InvalidParameterError: (a ``ValueError``) naming the bad argument.
@@ -103,42 +94,17 @@ class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         num_threads: int | None = None,
         render_mode: str | None = None,
-        terrain: str | Sequence[tuple[str, float]] | None = None,
-        mixed_track: Mapping[str, tuple[float, float]] | None = None,
-        control_dt: float | None = None,
-        dt: float | None = None,
-        reward: Mapping[str, float] | None = None,
-        termination: Mapping[str, float] | None = None,
-        randomization: Mapping[str, tuple[float, float] | None] | None = None,
-        reset_noise: Mapping[str, float] | None = None,
-        initial_freq_hz: float | None = None,
-        start_speed: float | None = None,
-        reset_clearance: float | None = None,
-        params: Mapping[str, float] | None = None,
-        options: Mapping[str, bool] | None = None,
+        **config: Unpack[_common.EnvConfig],
     ) -> None:
         n = _check_count("num_envs", num_envs)
         assert n is not None
         threads = _check_count("num_threads", num_threads, allow_none=True)
-        self._max_episode_steps = _check_max_steps(max_episode_steps)
         self._mode = _autoreset_mode(autoreset_mode)
         _common.check_render_mode(render_mode)
-        kwargs = {
-            "terrain": terrain,
-            "mixed_track": mixed_track,
-            "control_dt": control_dt,
-            "dt": dt,
-            "reward": reward,
-            "termination": termination,
-            "randomization": randomization,
-            "reset_noise": reset_noise,
-            "initial_freq_hz": initial_freq_hz,
-            "start_speed": start_speed,
-            "reset_clearance": reset_clearance,
-            "params": params,
-            "options": options,
-        }
-        self._batch: _core.Batch | None = _core.Batch(n, _common.config_dict(kwargs), threads)
+        kwargs = _common.config_dict(type(self).__name__, config)
+        # The core counts the steps and truncates (Gymnasium's TimeLimit rule): one counter.
+        self._batch: _core.Batch | None = _core.Batch(n, kwargs, threads, max_episode_steps)
+        self._max_episode_steps = max_episode_steps
         self.config: dict[str, Any] = self._batch.config()
         """The full configuration in use (every default filled in)."""
         self.num_envs = n
@@ -152,7 +118,6 @@ class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             "render_fps": round(1.0 / self.config["control_dt"]),
         }
         self.observation_structure: dict[str, tuple[int, int]] = dict(_core.OBS_INDEX)
-        self._elapsed = np.zeros(n, dtype=np.int64)
         self._autoreset = np.zeros(n, dtype=np.bool_)
         self._seeded = np.zeros(n, dtype=np.bool_)
         self._needs_reset = True
@@ -224,7 +189,6 @@ class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         if mask is not None:
             batch.observe(obs)
         batch.reset(obs, mask=todo, seeds=seeds)
-        self._elapsed[todo] = 0
         self._autoreset[todo] = False
         self._needs_reset = False
         return obs, self._infos(batch.info(), where=mask)
@@ -254,15 +218,12 @@ class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         if self._needs_reset:
             raise gymnasium.error.ResetNeeded("call reset() before step()")
         n = self.num_envs
-        a = _common.as_actions(actions, (n, _core.ACTION_DIM))
+        a = _common.as_actions(actions)
         obs = np.empty((n, _core.OBS_DIM), dtype=np.float32)
         rewards = np.empty(n, dtype=np.float32)
         terminated = np.empty(n, dtype=np.bool_)
         truncated = np.empty(n, dtype=np.bool_)
         batch.step(a, obs, rewards, terminated, truncated)
-        self._elapsed += 1
-        if self._max_episode_steps is not None:
-            truncated |= self._elapsed >= self._max_episode_steps
         if self._mode is AutoresetMode.NEXT_STEP:
             pending = self._autoreset
             if pending.any():
@@ -270,7 +231,6 @@ class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
                 rewards[pending] = 0.0
                 terminated[pending] = False
                 truncated[pending] = False
-                self._elapsed[pending] = 0
             infos = self._infos(batch.info())
             self._autoreset = terminated | truncated
         elif self._mode is AutoresetMode.SAME_STEP:
@@ -281,7 +241,6 @@ class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
                     final_obs[i] = obs[i].copy()
                 final_info = self._infos(batch.info(), where=done)
                 batch.reset(obs, mask=done)
-                self._elapsed[done] = 0
                 infos = self._infos(batch.info())
                 infos["final_obs"], infos["_final_obs"] = final_obs, done
                 infos["final_info"], infos["_final_info"] = final_info, done.copy()
@@ -313,3 +272,8 @@ class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         for key, value in self.__dict__.items():
             setattr(new, key, copy.deepcopy(value, memo))
         return new
+
+
+WaterRunnerVectorEnv.__init__.__signature__ = _common.signature_with_config(  # type: ignore[attr-defined]
+    WaterRunnerVectorEnv.__init__
+)

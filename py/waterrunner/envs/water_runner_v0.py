@@ -4,8 +4,7 @@ batch of one; :class:`~waterrunner.envs.vector.WaterRunnerVectorEnv` is the batc
 from __future__ import annotations
 
 import copy
-from collections.abc import Mapping, Sequence
-from typing import Any, SupportsFloat
+from typing import Any, SupportsFloat, Unpack
 
 import gymnasium
 import numpy as np
@@ -180,22 +179,25 @@ class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
     env = gym.make("WaterRunner-v0", terrain="water", reward={"energy": 0.1})
     ```
 
-    | Parameter         | Type                          | Default                                                                   | Description |
-    |-------------------|-------------------------------|---------------------------------------------------------------------------|-------------|
-    | `terrain`         | **str \| list**               | `"mixed"`                                                                 | `"ground"`, `"water"`, `"mixed"` (ground, water, ground with lengths drawn per episode) or a fixed list of `(kind, length_m)` segments from x = 0 |
-    | `mixed_track`     | **dict**                      | `{"first_ground": (0.5, 1.5), "water": (1.0, 3.0), "last_ground": (0.5, 1.5)}` | segment length ranges (m) of `"mixed"` |
-    | `control_dt`      | **float**                     | `0.05`                                                                    | control step (s): one action is held this long; a whole multiple of `dt` |
-    | `dt`              | **float**                     | `0.000625`                                                                | physics step (s) |
-    | `reward`          | **dict**                      | `{"forward_speed": 1.0, "energy": 0.05, "attitude": 0.5, "alive": 0.1}`   | reward weights (see Rewards), each ≥ 0 |
-    | `termination`     | **dict**                      | `{"max_roll": 1.0472, "max_pitch": 1.0472}`                               | tip-over thresholds (rad, 60°), in (0, π] and (0, π/2] |
-    | `randomization`   | **dict**                      | `{"ei": None, "k_d": None, "mu_k": None, "robot_mass": None, "c_d_star": None}` | per-episode uniform `(low, high)` draws of these parameters (absolute SI values); None: not randomised |
-    | `reset_noise`     | **dict**                      | `{"crank_phase": 3.1416, "crank_jitter": 0.1, "yaw": 0.05, "velocity": 0.0, "height": 0.002}` | reset perturbation amplitudes (rad, rad, rad, m/s, m; see Starting State) |
-    | `initial_freq_hz` | **float**                     | `9.0`                                                                     | frequency of the trot commanded at reset (Hz); the cranks' speed on a running start |
-    | `start_speed`     | **float**                     | `1.0`                                                                     | forward speed of a running start on water (m/s) |
-    | `reset_clearance` | **float**                     | `0.0`                                                                     | height of the lowest point above the surface at reset (m) |
-    | `params`          | **dict**                      | `{}`                                                                      | overrides of any robot parameter by name (Table I and docs/model.md values; `waterrunner.default_params()` lists them) |
-    | `options`         | **dict**                      | `{"locked": False, "tail": True, "body_contact": True, "kinematic_cranks": False}` | model switches: planar degrees of freedom only, passive tail, body-box contact, cranks that follow the phase controller whatever the load (the paper's assumption) instead of the DC motors |
-    | `render_mode`     | **None \| str**               | `None`                                                                    | `"rgb_array"`: `render()` returns a side view (x–z) following the robot, a 480 × 640 × 3 uint8 frame drawn without a display (`waterrunner.viz.SideView`) |
+    | Parameter         | Type                 | Default                   | Description |
+    |-------------------|----------------------|---------------------------|-------------|
+    | `render_mode`     | **None \| str**      | `None`                    | `"rgb_array"`: `render()` returns a side view (x–z) following the robot, a 480 × 640 × 3 uint8 frame drawn without a display (`waterrunner.viz.SideView`) |
+    | `terrain`         | **str \| list**      | `{default:terrain}`       | `"ground"`, `"water"`, `"mixed"` (ground, water, ground with lengths drawn per episode) or a fixed list of `(kind, length_m)` segments from x = 0 |
+    | `mixed_track`     | **dict**             | `{default:mixed_track}`   | segment length ranges (m) of `"mixed"` |
+    | `control_dt`      | **float**            | `{default:control_dt}`    | control step (s): one action is held this long; a whole multiple of `dt` |
+    | `dt`              | **float**            | `{default:dt}`            | physics step (s) |
+    | `initial_freq_hz` | **float**            | `{default:initial_freq_hz}` | frequency of the trot commanded at reset (Hz); the cranks' speed on a running start |
+    | `start_speed`     | **float**            | `{default:start_speed}`   | forward speed of a running start on water (m/s) |
+    | `reset_clearance` | **float**            | `{default:reset_clearance}` | height of the lowest point above the surface at reset (m) |
+    | `reward`          | **dict**             | `{default:reward}`        | reward weights (see Rewards), each ≥ 0 |
+    | `termination`     | **dict**             | `{default:termination}`   | tip-over thresholds (rad, 60°), in (0, π] and (0, π/2] |
+    | `randomization`   | **dict**             | `{default:randomization}` | per-episode uniform `(low, high)` draws of these parameters (absolute SI values); None: not randomised |
+    | `reset_noise`     | **dict**             | `{default:reset_noise}`   | reset perturbation amplitudes (rad, rad, rad, m/s, m; see Starting State) |
+    | `params`          | **dict**             | `{}`                      | overrides of any robot parameter by name (Table I and docs/model.md values; `waterrunner.default_params()` lists them) |
+    | `options`         | **dict**             | `{default:options}`       | model switches: planar degrees of freedom only, passive tail, body-box contact, cranks that follow the phase controller whatever the load (the paper's assumption) instead of the DC motors |
+
+    Every config keyword's unit, rule and meaning, nested keys included, is in
+    `waterrunner.config_schema()` and printed by `waterrunner params --env`.
 
     Pickling re-creates the env from these arguments (`EzPickle`: a fresh env, to be reset);
     `copy.deepcopy` copies its live state.
@@ -207,43 +209,13 @@ class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
 
-    def __init__(
-        self,
-        terrain: str | Sequence[tuple[str, float]] | None = None,
-        mixed_track: Mapping[str, tuple[float, float]] | None = None,
-        control_dt: float | None = None,
-        dt: float | None = None,
-        reward: Mapping[str, float] | None = None,
-        termination: Mapping[str, float] | None = None,
-        randomization: Mapping[str, tuple[float, float] | None] | None = None,
-        reset_noise: Mapping[str, float] | None = None,
-        initial_freq_hz: float | None = None,
-        start_speed: float | None = None,
-        reset_clearance: float | None = None,
-        params: Mapping[str, float] | None = None,
-        options: Mapping[str, bool] | None = None,
-        render_mode: str | None = None,
-    ) -> None:
-        kwargs = {
-            "terrain": terrain,
-            "mixed_track": mixed_track,
-            "control_dt": control_dt,
-            "dt": dt,
-            "reward": reward,
-            "termination": termination,
-            "randomization": randomization,
-            "reset_noise": reset_noise,
-            "initial_freq_hz": initial_freq_hz,
-            "start_speed": start_speed,
-            "reset_clearance": reset_clearance,
-            "params": params,
-            "options": options,
-        }
-        EzPickle.__init__(self, **kwargs, render_mode=render_mode)
+    def __init__(self, render_mode: str | None = None, **config: Unpack[_common.EnvConfig]) -> None:
+        kwargs = _common.config_dict(type(self).__name__, config)
+        EzPickle.__init__(self, render_mode=render_mode, **config)
         _common.check_render_mode(render_mode, self.metadata["render_modes"])
         self.render_mode = render_mode
         self._view: SideView | None = None
-        self._batch: _core.Batch | None = _core.Batch(1, _common.config_dict(kwargs))
+        self._batch: _core.Batch | None = _core.Batch(1, kwargs)
         self.config: dict[str, Any] = self._batch.config()
         """The full configuration in use (every default filled in)."""
         self.observation_space, self.action_space = _common.spaces_of(self.config)
@@ -282,7 +254,7 @@ class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
     def step(self, action: object) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
         """One control step under ``action`` (see Action Space); never truncates itself."""
         batch = self._live()
-        a = _common.as_actions(action, (_core.ACTION_DIM,)).reshape(1, _core.ACTION_DIM)
+        a = _common.as_actions(action)[np.newaxis]
         obs = np.empty((1, _core.OBS_DIM), dtype=np.float32)
         reward = np.empty(1, dtype=np.float32)
         terminated = np.empty(1, dtype=np.bool_)
@@ -325,3 +297,11 @@ class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
         for key, value in self.__dict__.items():
             setattr(new, key, copy.deepcopy(value, memo))
         return new
+
+
+WaterRunnerEnv.__init__.__signature__ = _common.signature_with_config(  # type: ignore[attr-defined]
+    WaterRunnerEnv.__init__
+)
+WaterRunnerEnv.__doc__ = _common.with_defaults(
+    WaterRunnerEnv.__doc__ or "", _core.default_env_config()
+)

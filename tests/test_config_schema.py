@@ -1,0 +1,116 @@
+"""The env's configuration is declared once, in the core's table: the keywords of both envs, the
+defaults, the docstring's Arguments table and the errors all come from it; truncation is counted
+once (by the core, with Gymnasium's ``TimeLimit`` rule)."""
+
+from __future__ import annotations
+
+import inspect
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import waterrunner
+from waterrunner import _core
+from waterrunner.envs import WaterRunnerEnv, WaterRunnerVectorEnv, _common
+from waterrunner.errors import InvalidParameterError
+
+FAST = {"control_dt": 0.01}
+
+
+def test_both_envs_take_the_cores_config_keys_typed_once():
+    keys = tuple(_core.CONFIG_KEYS)
+    assert keys == tuple(_common.EnvConfig.__annotations__), "the TypedDict is the core's keys"
+    assert keys == tuple(waterrunner.default_env_config())
+    single = list(inspect.signature(WaterRunnerEnv.__init__).parameters)
+    vector = list(inspect.signature(WaterRunnerVectorEnv.__init__).parameters)
+    assert single[-len(keys) :] == list(keys) and vector[-len(keys) :] == list(keys)
+    for cls in (WaterRunnerEnv, WaterRunnerVectorEnv):
+        params = inspect.signature(cls.__init__).parameters
+        assert all(params[k].default is None for k in keys), cls
+    with pytest.raises(TypeError, match="contro_dt"):
+        WaterRunnerEnv(contro_dt=0.01)
+    with pytest.raises(TypeError, match="contro_dt"):
+        WaterRunnerVectorEnv(2, contro_dt=0.01)
+
+
+def test_the_schema_covers_every_default_with_units_rules_and_docs():
+    rows = {r["key"]: r for r in waterrunner.config_schema()}
+    defaults = waterrunner.default_env_config()
+    flat = {}
+    for key, value in defaults.items():
+        if isinstance(value, dict):
+            flat.update({f"{key}.{k}": v for k, v in value.items()})
+        elif key != "terrain":
+            flat[key] = value
+    assert set(rows) == set(flat), set(rows) ^ set(flat)
+    for key, value in flat.items():
+        assert rows[key]["default"] == value, key
+        assert rows[key]["doc"], key
+    assert rows["control_dt"]["unit"] == "s" and "> 0" in rows["control_dt"]["rule"]
+    assert rows["reward.energy"]["unit"] == "1/W" and rows["reward.energy"]["kind"] == "float"
+    assert rows["options.tail"]["kind"] == "bool"
+    assert rows["randomization.ei"]["kind"] == "(low, high) | None"
+    assert "EI" in rows["params.ei"]["doc"]
+
+
+def test_a_field_added_to_the_table_reaches_the_docstring():
+    # What a new row in the core's table (here a fixture: a new reward weight) changes in
+    # Python: the default dicts, and with them the docstring's Arguments table.
+    defaults = waterrunner.default_env_config()
+    defaults["reward"]["success"] = 5.0
+    doc = _common.with_defaults("| `reward` | **dict** | `{default:reward}` | … |", defaults)
+    assert '"success": 5.0' in doc and '"energy": 0.05' in doc
+    assert "{default:" not in (WaterRunnerEnv.__doc__ or "")
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"reward": {"energy": -1.0}}, "reward.energy"),
+        ({"control_dt": 0.0501}, "control_dt"),
+        ({"params": {"ei": 0.0}}, "ei"),
+        ({"params": {"nope": 1.0}}, "nope"),
+        ({"mixed_track": {"water": (3.0, 1.0)}}, "mixed_track.water"),
+        ({"options": {"tail": 1}}, "options.tail"),
+        ({"randomization": {"k_d": (1.0, 2.0, 3.0)}}, "randomization.k_d"),
+    ],
+)
+def test_errors_carry_the_field_name_as_data(kwargs, name):
+    with pytest.raises(InvalidParameterError) as err:
+        WaterRunnerEnv(**kwargs)
+    assert err.value.name == name, str(err.value)
+    assert name in str(err.value)
+
+
+def test_bad_actions_are_checked_once_in_the_core_and_name_actions():
+    env = WaterRunnerEnv(terrain="water", **FAST)
+    env.reset(seed=0)
+    for bad in (np.array([0, np.nan, 0, 0], np.float32), np.zeros(3), np.zeros((1, 4))):
+        with pytest.raises(InvalidParameterError) as err:
+            env.step(bad)
+        assert err.value.name == "actions", str(err.value)
+    # Finite values beyond float32's range are clipped like any other, not errors.
+    obs, *_ = env.step(np.array([1e300, -1e300, 0, 0]))
+    cmd = slice(*env.observation_structure["command"])
+    np.testing.assert_array_equal(obs[cmd][:2], np.array([12.0, -np.pi], np.float32))
+
+
+def test_truncation_agrees_with_time_limit_when_the_last_step_also_terminates():
+    # Find the step at which a seeded episode tips over, then put the time limit exactly there:
+    # Gymnasium's TimeLimit reports terminated and truncated; the core's count must too.
+    kwargs = {"terrain": "ground", "termination": {"max_roll": 0.05, "max_pitch": 0.05}, **FAST}
+    probe = WaterRunnerEnv(**kwargs)
+    probe.reset(seed=4)
+    action = np.array([1.0, 1.0, 1.0, 0.0], np.float32)
+    step = next((t for t in range(1, 500) if probe.step(action)[2]), None)
+    assert step is not None, "the probe episode tips over"
+    single = gym.make("WaterRunner-v0", max_episode_steps=step, **kwargs)
+    vector = WaterRunnerVectorEnv(1, max_episode_steps=step, **kwargs)
+    single.reset(seed=4)
+    vector.reset(seed=4)
+    for t in range(1, step + 1):
+        _, _, te, tr, _ = single.step(action)
+        _, _, vte, vtr, _ = vector.step(action[None])
+        assert (bool(vte[0]), bool(vtr[0])) == (te, tr), t
+    assert te and tr, "the last step both terminates and truncates"
