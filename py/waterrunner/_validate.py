@@ -11,7 +11,15 @@ import numpy as np
 
 from waterrunner.errors import InvalidParameterError
 
-__all__ = ["number", "numbers"]
+__all__ = ["number", "numbers", "real"]
+
+
+def real(name: str, value: object) -> float:
+    """``value`` as a float if it is a real number (not a bool), else an error naming it. Only
+    the type: the core checks the range, once, where the value enters it."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (Real, np.floating)):
+        raise InvalidParameterError(f"{name} must be a real number, got {value!r}", name)
+    return float(value)
 
 
 def number(
@@ -21,10 +29,9 @@ def number(
     minimum: float | None = None,
     strict: bool = False,
 ) -> float:
-    """A finite real number ``>= minimum`` (``> minimum`` if ``strict``), or an error naming it."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (Real, np.floating)):
-        raise InvalidParameterError(f"{name} must be a real number, got {value!r}", name)
-    v = float(value)
+    """A finite real number ``>= minimum`` (``> minimum`` if ``strict``), or an error naming it:
+    for the arguments that only Python uses (the core's own are checked by the core)."""
+    v = real(name, value)
     if not math.isfinite(v):
         raise InvalidParameterError(f"{name} must be finite, got {v}", name)
     if minimum is not None and (v <= minimum if strict else v < minimum):

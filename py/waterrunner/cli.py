@@ -155,9 +155,12 @@ def _cmd_params(args: argparse.Namespace) -> int:
 _SIMULATE_FLAGS = {
     "ei": "--ei",
     "freq_hz": "--freq",
+    "running_freq_hz": "--freq",
     "k_d": "--kd",
     "duration": "--duration",
+    "duration_s": "--duration",
     "dt": "--dt",
+    "dt_s": "--dt",
     "friction": "--friction",
     "record_every": "--record-every",
 }
@@ -233,8 +236,9 @@ def _api_error(prog: str, err: InvalidParameterError, flags: dict[str, str]) -> 
     """Name the command-line flag in an API error: ``argument --ei: ei must be > 0 ...``."""
     message = str(err)
     m = re.match(r"(\w+)\b", message)
-    if m and m.group(1) in flags:
-        message = f"argument {flags[m.group(1)]}: {message}"
+    name = err.name if err.name in flags else m.group(1) if m else None
+    if name in flags:
+        message = f"argument {flags[name]}: {message}"
     return _UsageError(prog, message)
 
 
@@ -287,7 +291,14 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 # --------------------------------------------------------------------------------------------
 # water, min-freq
 
-_WATER_FLAGS = {"ei": "--ei", "freq_hz": "--freq", "k_d": "--kd", "duration": "--duration"}
+_WATER_FLAGS = {
+    "ei": "--ei",
+    "freq_hz": "--freq",
+    "running_freq_hz": "--freq",
+    "k_d": "--kd",
+    "duration": "--duration",
+    "duration_s": "--duration",
+}
 
 #: (key, unit, description) of the water summary, in print order.
 _WATER_FIELDS = (

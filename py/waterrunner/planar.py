@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from waterrunner import _core
-from waterrunner._validate import number as _number
+from waterrunner._validate import real as _real
 from waterrunner.errors import InvalidParameterError
 
 __all__ = ["FRICTION_MODES", "PlanarResult", "Terrain", "simulate", "terrain_segments"]
@@ -120,38 +120,29 @@ Terrain = str | Sequence[tuple[str, float]]
 
 
 def terrain_segments(terrain: Terrain) -> list[tuple[str, float]] | None:
-    """Validate a terrain description and convert it for the core (``None`` = ground)."""
+    """A terrain description converted for the core (``None`` = ground); the core checks the
+    kinds and lengths and names the bad segment."""
     if isinstance(terrain, str):
-        if terrain == "ground":
-            return None
-        if terrain == "water":
-            return [("water", math.inf)]
+        if terrain in ("ground", "water"):
+            return None if terrain == "ground" else [("water", math.inf)]
         raise InvalidParameterError(
             "terrain must be 'ground', 'water' or a list of (kind, length) segments, "
-            f"got {terrain!r}"
+            f"got {terrain!r}",
+            "terrain",
         )
     try:
-        parts = [(str(kind), float(length)) for kind, length in terrain]
+        return [(str(kind), float(length)) for kind, length in terrain]
     except (TypeError, ValueError) as err:
         raise InvalidParameterError(
-            f"terrain must be 'ground', 'water' or a list of (kind, length) segments: {err}"
+            f"terrain must be 'ground', 'water' or a list of (kind, length) segments: {err}",
+            "terrain",
         ) from None
-    for kind, length in parts:
-        if kind not in ("ground", "water"):
-            raise InvalidParameterError(
-                f"terrain segment kind must be ground or water, got {kind!r}"
-            )
-        if not (math.isfinite(length) and length > 0):
-            raise InvalidParameterError(f"terrain segment length must be > 0, got {length}")
-    if not parts:
-        raise InvalidParameterError("terrain needs at least one segment")
-    return parts
 
 
 def simulate(
     ei: float,
     freq_hz: float,
-    k_d: float = 0.003,
+    k_d: float | None = None,
     duration: float = 2.0,
     friction: str = "regularized",
     dt: float | None = None,
@@ -167,7 +158,7 @@ def simulate(
     Args:
         ei: Flexural rigidity of the footpad EI (N m²).
         freq_hz: Crank (running) frequency (Hz); 0 holds the cranks still.
-        k_d: PRBM joint damping K_d (N m s/rad).
+        k_d: PRBM joint damping K_d (N m s/rad); None: the core's default (Table I, 0.003).
         duration: Simulated time (s).
         friction: ``"regularized"`` (smooth Coulomb, default) or ``"paper"`` (stick/slip).
         terrain: ``"ground"``, ``"water"`` or ``[(kind, length_m), ...]`` from x = 0; the planar
@@ -185,32 +176,23 @@ def simulate(
         InvalidParameterError: (a ``ValueError``) naming the bad argument or parameter.
         SimulationDivergedError: if the state became non-finite.
     """
-    ei = _number("ei", ei, minimum=0.0, strict=True)
-    freq_hz = _number("freq_hz", freq_hz, minimum=0.0)
-    k_d = _number("k_d", k_d, minimum=0.0)
-    duration = _number("duration", duration, minimum=0.0, strict=True)
-    if friction not in FRICTION_MODES:
-        raise InvalidParameterError(f"friction must be one of {FRICTION_MODES}, got {friction!r}")
-    dt = _core.PLANAR_DEFAULT_DT if dt is None else _number("dt", dt, minimum=0.0, strict=True)
-    crank_phase0 = _number("crank_phase0", crank_phase0)
-    initial_clearance = _number("initial_clearance", initial_clearance, minimum=0.0)
+    # Types here; every range (and the parameter names) once, in the core.
+    freq_hz = _real("freq_hz", freq_hz)
     if isinstance(record_every, bool) or not isinstance(record_every, int) or record_every < 1:
-        raise InvalidParameterError(f"record_every must be an int >= 1, got {record_every!r}")
-    known = _core.default_params()
-    overrides = {"ei": ei, "k_d": k_d}
-    for name, value in params.items():
-        if name not in known:
-            raise InvalidParameterError(f"unknown parameter {name!r}")
-        overrides[name] = _number(name, value)
+        raise InvalidParameterError(
+            f"record_every must be an int >= 1, got {record_every!r}", "record_every"
+        )
+    given = {"ei": ei, **({} if k_d is None else {"k_d": k_d}), **params}
+    overrides = {name: _real(name, value) for name, value in given.items()}
     segments = terrain_segments(terrain)
     raw = _core.planar_simulate(
         overrides,
         friction,
         freq_hz,
-        duration,
-        dt,
-        crank_phase0,
-        initial_clearance,
+        _real("duration", duration),
+        _core.PLANAR_DEFAULT_DT if dt is None else _real("dt", dt),
+        _real("crank_phase0", crank_phase0),
+        _real("initial_clearance", initial_clearance),
         record_every,
         segments,
     )

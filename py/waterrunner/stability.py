@@ -42,6 +42,7 @@ import numpy as np
 
 from waterrunner import _core
 from waterrunner._validate import number as _number
+from waterrunner._validate import real as _real
 from waterrunner.errors import InvalidParameterError
 from waterrunner.planar import FRICTION_MODES, PlanarResult
 
@@ -198,13 +199,8 @@ def _options(
 
 
 def _param_overrides(params: dict[str, float]) -> dict[str, float]:
-    known = _core.default_params()
-    out = {}
-    for name, value in params.items():
-        if name not in known:
-            raise InvalidParameterError(f"unknown parameter {name!r}")
-        out[name] = _number(name, value)
-    return out
+    """Parameter overrides as floats; their names and ranges are the core's to check."""
+    return {name: _real(name, value) for name, value in params.items()}
 
 
 def _result(raw: dict[str, Any], method: str, state: str) -> FloquetResult:
@@ -240,7 +236,7 @@ def _result(raw: dict[str, Any], method: str, state: str) -> FloquetResult:
 def floquet(
     ei: float = 1.22e-3,
     freq_hz: float = 5.0,
-    k_d: float = 0.003,
+    k_d: float | None = None,
     method: str = "shooting",
     *,
     state: str = "closed",
@@ -268,7 +264,7 @@ def floquet(
     Args:
         ei: Footpad flexural rigidity EI (N m²).
         freq_hz: Running (crank) frequency (Hz), > 0.
-        k_d: PRBM joint damping K_d (N m s/rad).
+        k_d: PRBM joint damping K_d (N m s/rad); None: the core's default (Table I, 0.003).
         method: ``"shooting"`` or ``"lstsq"``.
         state: Coordinates of the lstsq fit: ``"closed"`` or ``"paper"`` (shooting always uses
             the closed state).
@@ -319,11 +315,9 @@ def floquet(
         fd_step=fd_step,
         check_fd_step=check_fd_step,
     )
-    overrides = {
-        "ei": _number("ei", ei, minimum=0.0, strict=True),
-        "k_d": _number("k_d", k_d, minimum=0.0),
-        **_param_overrides(params),
-    }
+    # Types here; the parameters' ranges once, in the core.
+    given = {"ei": ei, **({} if k_d is None else {"k_d": k_d})}
+    overrides = {**{k: _real(k, v) for k, v in given.items()}, **_param_overrides(params)}
     phase = _number("section_phase", section_phase)
     raw = _core.floquet_planar(
         overrides, friction, freq_hz, dt, phase, method, state, samples, options

@@ -40,6 +40,7 @@ import numpy as np
 from waterrunner import _core
 from waterrunner._validate import number as _number
 from waterrunner._validate import numbers as _numbers
+from waterrunner._validate import real as _real
 from waterrunner.errors import InvalidParameterError
 
 __all__ = [
@@ -88,8 +89,8 @@ def _params(params: Mapping[str, object], *, reserved: Mapping[str, str]) -> dic
                 f"parameter {name!r} is set by the {reserved[name]} argument"
             )
         if name not in full:
-            raise InvalidParameterError(f"unknown parameter {name!r}")
-        full[name] = _number(name, value)
+            raise InvalidParameterError(f"unknown parameter {name!r}", name)
+        full[name] = _real(name, value)
     return full
 
 
