@@ -47,13 +47,13 @@ def _uniform(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, floa
     t = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float)
     if t.ndim != 1 or t.shape != y.shape:
-        raise InvalidParameterError("t and y must be 1-D arrays of the same length")
+        raise InvalidParameterError("t and y must be 1-D arrays of the same length", "t")
     if t.size < 4:
-        raise InvalidParameterError(f"need at least 4 samples for a spectrum, got {t.size}")
+        raise InvalidParameterError(f"need at least 4 samples for a spectrum, got {t.size}", "t")
     dt = np.diff(t)
     step = float(np.median(dt))
     if step <= 0.0 or np.max(np.abs(dt - step)) > 1e-6 * step + 1e-12:
-        raise InvalidParameterError("t must be uniformly spaced and increasing")
+        raise InvalidParameterError("t must be uniformly spaced and increasing", "t")
     return t, y, step
 
 
@@ -134,7 +134,7 @@ def spearman_rho(x: Sequence[float], y: Sequence[float]) -> float:
     xa = np.asarray(x, dtype=float)
     ya = np.asarray(y, dtype=float)
     if xa.shape != ya.shape or xa.ndim != 1:
-        raise InvalidParameterError("x and y must be 1-D sequences of the same length")
+        raise InvalidParameterError("x and y must be 1-D sequences of the same length", "x")
     if xa.size < 2:
         return float("nan")
     rx, ry = _ranks(xa), _ranks(ya)
@@ -186,7 +186,7 @@ def foot_loop(n: int = 3601, params: dict[str, float] | None = None) -> FootLoop
         params: Overrides of the linkage parameters (``l1`` … ``l5``, ``pad_mount_angle``, ``r_l``).
     """
     if isinstance(n, bool) or not isinstance(n, int) or n < 3:
-        raise InvalidParameterError(f"n must be an int >= 3, got {n!r}")
+        raise InvalidParameterError(f"n must be an int >= 3, got {n!r}", "n")
     theta = np.linspace(0.0, -2.0 * np.pi, n)
     kin = _core.leg_kinematics(theta, params)
     r_l = float((params or {}).get("r_l", _core.default_params()["r_l"]))

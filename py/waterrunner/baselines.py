@@ -151,7 +151,7 @@ class SurfaceSwitching:
                 object.__setattr__(self, name, FixedGait.parse(value))
             elif not isinstance(value, FixedGait):
                 raise InvalidParameterError(
-                    f"{name}: expected a FixedGait or 'GAIT@HZ', got {value!r}"
+                    f"{name}: expected a FixedGait or 'GAIT@HZ', got {value!r}", name
                 )
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
@@ -390,7 +390,7 @@ def _jsonable(obj: Any) -> Any:
 
 def _check_count(name: str, value: object) -> int:
     if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
-        raise InvalidParameterError(f"{name} must be an int >= 1, got {value!r}")
+        raise InvalidParameterError(f"{name} must be an int >= 1, got {value!r}", name)
     return int(value)
 
 
@@ -437,11 +437,13 @@ def evaluate(
     limit = _check_count("max_episode_steps", limit)
     first = check_seed(seed)
     if first is None:
-        raise InvalidParameterError("seed must be an int in [0, 2**64), got None")
+        raise InvalidParameterError("seed must be an int in [0, 2**64), got None", "seed")
     if first + n > 2**64:
-        raise InvalidParameterError(f"seed + episodes must be <= 2**64, got {first} + {n}")
+        raise InvalidParameterError(f"seed + episodes must be <= 2**64, got {first} + {n}", "seed")
     if progress is not None and not callable(progress):
-        raise InvalidParameterError(f"progress must be callable or None, got {progress!r}")
+        raise InvalidParameterError(
+            f"progress must be callable or None, got {progress!r}", "progress"
+        )
     kwargs = dict(env_kwargs or {})
     reserved = sorted(set(kwargs) & set(_RESERVED))
     if reserved:
@@ -799,7 +801,8 @@ def _progress_of(progress: bool | ProgressFn | None, total: int) -> ProgressFn |
     if callable(progress):
         return progress
     raise InvalidParameterError(
-        f"progress must be None, a bool or a callable(done, total, label), got {progress!r}"
+        f"progress must be None, a bool or a callable(done, total, label), got {progress!r}",
+        "progress",
     )
 
 
@@ -869,7 +872,7 @@ def grid(
     n = _check_count("episodes", episodes)
     if not isinstance(switching, bool | SurfaceSwitching):
         raise InvalidParameterError(
-            f"switching must be a bool or a SurfaceSwitching, got {switching!r}"
+            f"switching must be a bool or a SurfaceSwitching, got {switching!r}", "switching"
         )
     run = list(wanted)
     if switching is True:

@@ -65,12 +65,12 @@ def _weights(weights: object) -> tuple[float, float]:
         w_w, w_g = weights  # type: ignore[misc]
     except (TypeError, ValueError):
         raise InvalidParameterError(
-            f"weights must be a pair (w_w, w_g) of numbers, got {weights!r}"
+            f"weights must be a pair (w_w, w_g) of numbers, got {weights!r}", "weights"
         ) from None
     w_w = _number("weights[0] (w_w)", w_w, minimum=0.0)
     w_g = _number("weights[1] (w_g)", w_g, minimum=0.0)
     if w_w + w_g <= 0.0:
-        raise InvalidParameterError(f"weights must not both be 0, got {weights!r}")
+        raise InvalidParameterError(f"weights must not both be 0, got {weights!r}", "weights")
     return w_w, w_g
 
 
@@ -191,7 +191,9 @@ def footpad_cost(
     water_duration = _number("water_duration", water_duration, minimum=0.0, strict=True)
     pressure_ei = _number("pressure_ei", pressure_ei, minimum=0.0, strict=True)
     if friction not in FRICTION_MODES:
-        raise InvalidParameterError(f"friction must be one of {FRICTION_MODES}, got {friction!r}")
+        raise InvalidParameterError(
+            f"friction must be one of {FRICTION_MODES}, got {friction!r}", "friction"
+        )
     full = _params({**PAPER_GROUND_PARAMS, **params}, reserved={"ei": "ei_values"})
     raw = _core.footpad_cost(
         full, eis, ground_f, water_f, ground_duration, water_duration, pressure_ei, friction

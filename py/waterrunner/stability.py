@@ -157,13 +157,13 @@ class FloquetResult:
 
 def _choice(name: str, value: object, allowed: tuple[str, ...]) -> str:
     if value not in allowed:
-        raise InvalidParameterError(f"{name} must be one of {allowed}, got {value!r}")
+        raise InvalidParameterError(f"{name} must be one of {allowed}, got {value!r}", name)
     return str(value)
 
 
 def _count(name: str, value: object, minimum: int = 0) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise InvalidParameterError(f"{name} must be an int >= {minimum}, got {value!r}")
+        raise InvalidParameterError(f"{name} must be an int >= {minimum}, got {value!r}", name)
     return int(value)
 
 
@@ -183,7 +183,8 @@ def _options(
     skip_periods = _count("skip_periods", skip_periods)
     if skip_periods >= transient_periods:
         raise InvalidParameterError(
-            f"skip_periods must be < transient_periods = {transient_periods}, got {skip_periods}"
+            f"skip_periods must be < transient_periods = {transient_periods}, got {skip_periods}",
+            "skip_periods",
         )
     return {
         "transient_periods": transient_periods,
@@ -303,7 +304,7 @@ def floquet(
     freq_hz = _number("freq_hz", freq_hz, minimum=0.0, strict=True)
     dt = FLOQUET_DEFAULT_DT if dt is None else _number("dt", dt, minimum=0.0, strict=True)
     if method == "shooting" and state != "closed":
-        raise InvalidParameterError("state must be 'closed' for method 'shooting'")
+        raise InvalidParameterError("state must be 'closed' for method 'shooting'", "state")
     options = _options(
         transient_periods=transient_periods,
         skip_periods=skip_periods,
@@ -364,7 +365,7 @@ def oscillator_floquet(
     }
     steps_per_period = _count("steps_per_period", steps_per_period, 1)
     if len(z0) != 2:
-        raise InvalidParameterError(f"z0 must have 2 components, got {z0!r}")
+        raise InvalidParameterError(f"z0 must have 2 components, got {z0!r}", "z0")
     start = [_number("z0", v) for v in z0]
     options = _options(
         transient_periods=transient_periods,
@@ -472,7 +473,7 @@ def _axis(name: str, values: Iterable[float], strict: bool) -> list[float]:
         msg = f"{name} must be a sequence of numbers, got {values!r}"
         raise InvalidParameterError(msg) from None
     if not items:
-        raise InvalidParameterError(f"{name} must not be empty")
+        raise InvalidParameterError(f"{name} must not be empty", name)
     return [_number(name, v, minimum=0.0, strict=strict) for v in items]
 
 
@@ -516,7 +517,7 @@ def stability_map(
     freqs = _axis("freq_hz", freq_hz, strict=True)
     dt = FLOQUET_DEFAULT_DT if dt is None else _number("dt", dt, minimum=0.0, strict=True)
     if progress is not None and not callable(progress):
-        raise InvalidParameterError(f"progress must be callable, got {progress!r}")
+        raise InvalidParameterError(f"progress must be callable, got {progress!r}", "progress")
     options = _options(
         transient_periods=transient_periods,
         skip_periods=0,
@@ -573,9 +574,9 @@ def paper_state(run: PlanarResult) -> np.ndarray:
     """The paper's X = [y, ẏ, y_i, ẏ_i, θ_t, θ̇_t] at every recorded step of a planar run
     (pair 0's foot joint and pad), shape (n, 6): the phase plots of Fig. 12."""
     if not isinstance(run, PlanarResult):
-        raise InvalidParameterError(f"run must be a PlanarResult, got {type(run).__name__}")
+        raise InvalidParameterError(f"run must be a PlanarResult, got {type(run).__name__}", "run")
     if run.running_freq_hz <= 0:
-        raise InvalidParameterError("run must have a turning crank (running_freq_hz > 0)")
+        raise InvalidParameterError("run must have a turning crank (running_freq_hz > 0)", "run")
     full = np.column_stack(
         [getattr(run, c) for c in _STATE_COLUMNS]
         + [run.theta_t[:, 0], run.theta_dot_t[:, 0], run.theta_t[:, 1], run.theta_dot_t[:, 1]]

@@ -86,7 +86,7 @@ def _params(params: Mapping[str, object], *, reserved: Mapping[str, str]) -> dic
     for name, value in params.items():
         if name in reserved:
             raise InvalidParameterError(
-                f"parameter {name!r} is set by the {reserved[name]} argument"
+                f"parameter {name!r} is set by the {reserved[name]} argument", "parameter"
             )
         if name not in full:
             raise InvalidParameterError(f"unknown parameter {name!r}", name)
@@ -96,7 +96,7 @@ def _params(params: Mapping[str, object], *, reserved: Mapping[str, str]) -> dic
 
 def _load(load: object) -> str:
     if load not in LOADS:
-        raise InvalidParameterError(f"load must be one of {LOADS}, got {load!r}")
+        raise InvalidParameterError(f"load must be one of {LOADS}, got {load!r}", "load")
     return str(load)
 
 
@@ -244,16 +244,16 @@ def min_running_frequency(
     overrides = dict(params)
     if ei is not None:
         if "ei" in overrides:
-            raise InvalidParameterError("parameter 'ei' is set by the ei argument")
+            raise InvalidParameterError("parameter 'ei' is set by the ei argument", "parameter")
         overrides["ei"] = _number("ei", ei, minimum=0.0, strict=True)
     lo_hz = _number("lo_hz", lo_hz, minimum=0.0, strict=True)
     hi_hz = _number("hi_hz", hi_hz, minimum=0.0, strict=True)
     if hi_hz <= lo_hz:
-        raise InvalidParameterError(f"hi_hz must be > lo_hz ({lo_hz:g}), got {hi_hz:g}")
+        raise InvalidParameterError(f"hi_hz must be > lo_hz ({lo_hz:g}), got {hi_hz:g}", "hi_hz")
     tol_hz = _number("tol_hz", tol_hz, minimum=0.0, strict=True)
     duration = _number("duration", duration, minimum=0.0, strict=True)
     full = _params(overrides, reserved={})
     if full["ei"] <= 0.0:
-        raise InvalidParameterError(f"ei must be > 0, got {full['ei']:g}")
+        raise InvalidParameterError(f"ei must be > 0, got {full['ei']:g}", "ei")
     found = _core.min_running_frequency(full, lo_hz, hi_hz, tol_hz, duration)
     return None if found is None else float(found)

@@ -150,10 +150,12 @@ def check_seed(seed: object, name: str = "seed") -> int | None:
     if seed is None:
         return None
     if isinstance(seed, bool) or not isinstance(seed, Integral):
-        raise InvalidParameterError(f"{name} must be an int in [0, 2**64) or None, got {seed!r}")
+        raise InvalidParameterError(
+            f"{name} must be an int in [0, 2**64) or None, got {seed!r}", name
+        )
     s = int(seed)
     if not 0 <= s < SEED_LIMIT:
-        raise InvalidParameterError(f"{name} must be in [0, 2**64), got {s}")
+        raise InvalidParameterError(f"{name} must be in [0, 2**64), got {s}", name)
     return s
 
 
@@ -171,7 +173,9 @@ def seeds_for(seed: object, num_envs: int) -> list[int | None]:
     first = check_seed(seed)
     assert first is not None
     if first + num_envs > SEED_LIMIT:
-        raise InvalidParameterError(f"seed + num_envs must be <= 2**64, got {first} + {num_envs}")
+        raise InvalidParameterError(
+            f"seed + num_envs must be <= 2**64, got {first} + {num_envs}", "seed"
+        )
     return [first + i for i in range(num_envs)]
 
 

@@ -40,7 +40,9 @@ def _autoreset_mode(value: object) -> AutoresetMode:
             if value in (mode.value, mode.name, mode.name.lower()):
                 return mode
     choices = ", ".join(f"AutoresetMode.{m.name}" for m in AutoresetMode)
-    raise InvalidParameterError(f"autoreset_mode must be one of {choices}, got {value!r}")
+    raise InvalidParameterError(
+        f"autoreset_mode must be one of {choices}, got {value!r}", "autoreset_mode"
+    )
 
 
 def _check_count(name: str, value: object, allow_none: bool = False) -> int | None:
@@ -48,7 +50,7 @@ def _check_count(name: str, value: object, allow_none: bool = False) -> int | No
         return None
     if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
         extra = " or None" if allow_none else ""
-        raise InvalidParameterError(f"{name} must be an int >= 1{extra}, got {value!r}")
+        raise InvalidParameterError(f"{name} must be an int >= 1{extra}, got {value!r}", name)
     return int(value)
 
 
@@ -201,13 +203,18 @@ class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             raise InvalidParameterError(f"options: unknown keys {unknown}; only 'reset_mask'")
         mask = options["reset_mask"]
         if not isinstance(mask, np.ndarray) or mask.dtype != np.bool_:
-            raise InvalidParameterError("options['reset_mask'] must be a numpy bool array")
+            raise InvalidParameterError(
+                "options['reset_mask'] must be a numpy bool array", "options"
+            )
         if mask.shape != (self.num_envs,):
             raise InvalidParameterError(
-                f"options['reset_mask'] must have shape ({self.num_envs},), got {mask.shape}"
+                f"options['reset_mask'] must have shape ({self.num_envs},), got {mask.shape}",
+                "options",
             )
         if not mask.any():
-            raise InvalidParameterError("options['reset_mask'] must have at least one True entry")
+            raise InvalidParameterError(
+                "options['reset_mask'] must have at least one True entry", "options"
+            )
         return mask.copy()
 
     def step(

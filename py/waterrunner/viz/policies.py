@@ -41,7 +41,7 @@ class FixedGait:
         lo, hi = _core.FREQ_MIN_HZ, _core.FREQ_MAX_HZ
         if not (math.isfinite(self.freq_hz) and lo <= self.freq_hz <= hi):
             raise InvalidParameterError(
-                f"gait frequency must be in [{lo:g}, {hi:g}] Hz, got {self.freq_hz!r}"
+                f"gait frequency must be in [{lo:g}, {hi:g}] Hz, got {self.freq_hz!r}", "gait"
             )
 
     @classmethod
@@ -49,11 +49,13 @@ class FixedGait:
         """``"trot@9"`` → ``FixedGait("trot", 9.0)``."""
         name, sep, freq = text.partition("@")
         if not sep:
-            raise InvalidParameterError(f"expected GAIT@HZ (e.g. trot@9), got {text!r}")
+            raise InvalidParameterError(f"expected GAIT@HZ (e.g. trot@9), got {text!r}", "expected")
         try:
             hz = float(freq)
         except ValueError:
-            raise InvalidParameterError(f"gait frequency: invalid number {freq!r}") from None
+            raise InvalidParameterError(
+                f"gait frequency: invalid number {freq!r}", "gait"
+            ) from None
         return cls(name.strip().lower(), hz)
 
     @property
