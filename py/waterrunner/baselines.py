@@ -76,6 +76,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 
 from waterrunner import _core
+from waterrunner._json import finite_or_none, jsonable
 from waterrunner.envs import MAX_EPISODE_STEPS
 from waterrunner.envs._common import check_seed
 from waterrunner.envs.vector import WaterRunnerVectorEnv
@@ -208,11 +209,6 @@ def _start_surface(terrain: object) -> str:
         return str(terrain[0][0])  # type: ignore[index]
     except (TypeError, IndexError, KeyError):
         return "ground"  # the env will name the bad terrain
-
-
-def _finite_or_none(v: float) -> float | None:
-    v = float(v)
-    return v if math.isfinite(v) else None
 
 
 def _median(values: np.ndarray) -> float:
@@ -348,7 +344,7 @@ class BaselineResult:
         out: dict[str, list[Any]] = {}
         for key, a in arrays.items():
             if a.dtype.kind == "f":
-                out[key] = [_finite_or_none(v) for v in a.tolist()]
+                out[key] = [finite_or_none(v) for v in a.tolist()]
             else:
                 out[key] = a.tolist()
         out["end_segment_name"] = [
@@ -360,32 +356,16 @@ class BaselineResult:
         """JSON-serialisable: the inputs, :meth:`summary` and (``episodes``) the per-episode
         arrays; ``inf`` and NaN become ``None``."""
         out = {
-            **_jsonable(self.summary()),
+            **jsonable(self.summary()),
             "seed": self.seed,
             "max_episode_steps": self.max_episode_steps,
             "control_dt": self.control_dt,
             "mass": self.mass,
-            "env_kwargs": _jsonable(self.env_kwargs),
+            "env_kwargs": jsonable(self.env_kwargs),
         }
         if episodes:
             out["episodes_data"] = self.episodes_dict()
         return out
-
-
-def _jsonable(obj: Any) -> Any:
-    if isinstance(obj, Mapping):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
-    if isinstance(obj, list | tuple):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, bool | np.bool_):
-        return bool(obj)
-    if isinstance(obj, int | np.integer):
-        return int(obj)
-    if isinstance(obj, float | np.floating):
-        return _finite_or_none(float(obj))
-    return obj
 
 
 def _check_count(name: str, value: object) -> int:

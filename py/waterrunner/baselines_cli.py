@@ -219,8 +219,8 @@ def _cmd_baselines(args: argparse.Namespace) -> int:
     markdown = result.markdown()
     files: dict[str, str] = {}
     if out is not None:
+        from waterrunner._json import jsonable
         from waterrunner.baselines import plot_heatmap
-        from waterrunner.paper._common import jsonable
 
         out.mkdir(parents=True, exist_ok=True)
         files = {

@@ -50,6 +50,7 @@ from typing import Any
 import numpy as np
 
 from waterrunner import _core, baselines_cli, record_cli, stability_cli, water
+from waterrunner._json import jsonable
 from waterrunner.errors import InvalidParameterError, WaterrunnerError
 from waterrunner.planar import FRICTION_MODES, PlanarResult, simulate
 
@@ -102,25 +103,8 @@ def _param_assignment(text: str) -> tuple[str, float]:
 # output helpers
 
 
-def _jsonable(obj: Any) -> Any:
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, Path):
-        return str(obj)
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (int, np.integer)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        f = float(obj)
-        return f if math.isfinite(f) else None
-    return obj
-
-
 def _print_json(obj: Any) -> None:
-    sys.stdout.write(json.dumps(_jsonable(obj), indent=2, allow_nan=False) + "\n")
+    sys.stdout.write(json.dumps(jsonable(obj), indent=2, allow_nan=False) + "\n")
 
 
 def _print_table(rows: Sequence[Sequence[str]], headers: Sequence[str]) -> None:

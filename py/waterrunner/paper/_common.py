@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from waterrunner._core import default_params
+from waterrunner._json import jsonable
 from waterrunner.errors import InvalidParameterError
 
 if TYPE_CHECKING:
@@ -30,9 +31,7 @@ __all__ = [
     "PAPER_OPTIMUM_EI",
     "ProgressFn",
     "StderrProgress",
-    "finite_or_none",
     "fmt",
-    "jsonable",
     "output_dir",
     "overrides_note",
     "paper_overrides",
@@ -94,13 +93,6 @@ def progress_fn(
     )
 
 
-def finite_or_none(v: float | None) -> float | None:
-    if v is None:
-        return None
-    v = float(v)
-    return v if math.isfinite(v) else None
-
-
 def fmt(v: object, digits: int = 6) -> str:
     """A CSV cell: ints as ints, bools as 0/1, floats to ``digits`` significant figures, None
     and non-finite values empty."""
@@ -135,25 +127,6 @@ def sci(v: float, digits: int = 3) -> str:
     mant, exp = f"{v:.{digits - 1}e}".split("e")
     mant = mant.rstrip("0").rstrip(".") if "." in mant else mant
     return f"{mant}e{int(exp)}"
-
-
-def jsonable(obj: Any) -> Any:
-    """Paths to str, numpy scalars and arrays to Python, non-finite floats to None."""
-    if isinstance(obj, dict):
-        return {str(k): jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, np.ndarray):
-        return jsonable(obj.tolist())
-    if isinstance(obj, (list, tuple)):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, Path):
-        return str(obj)
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (int, np.integer)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        return finite_or_none(float(obj))
-    return obj
 
 
 def write_manifest(path: Path, manifest: dict[str, Any]) -> dict[str, Any]:

@@ -39,13 +39,13 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from waterrunner import analysis
+from waterrunner._json import finite_or_none
 from waterrunner.errors import InvalidParameterError
 from waterrunner.paper._common import (
     PAPER_GROUND_PARAMS,
     PAPER_NAMED_EI,
     PAPER_OPTIMUM_EI,
     ProgressFn,
-    finite_or_none,
     output_dir,
     overrides_note,
     paper_overrides,
