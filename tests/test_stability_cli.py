@@ -13,8 +13,8 @@ import json
 import pytest
 
 from waterrunner.cli import main
+from waterrunner.cli._args import parse_axis
 from waterrunner.paper import report as paper_report
-from waterrunner.stability_cli import parse_axis
 
 TIP_ONLY = ["--param", "joint_contact=0"]
 

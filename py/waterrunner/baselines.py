@@ -7,7 +7,7 @@ This module owns the evaluation of a policy on seeded episodes (:func:`evaluate`
 :class:`BaselineResult`), the surface-switching policy (:class:`SurfaceSwitching`), the
 baseline grid (:func:`grid`: gait × frequency × terrain plus the surface-switching baseline,
 returning a :class:`GridResult`) and its report (:meth:`GridResult.markdown`,
-:func:`plot_heatmap`). The ``waterrunner baselines`` command (:mod:`waterrunner.baselines_cli`)
+:func:`plot_heatmap`). The ``waterrunner baselines`` command (:mod:`waterrunner.cli.baselines`)
 prints and writes them; the learning work can call :func:`evaluate` on its own policies to get
 the same numbers on the same tracks.
 

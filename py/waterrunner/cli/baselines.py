@@ -15,8 +15,7 @@ terrain (``--json``: everything as JSON, per-episode numbers included); ``--out 
 writes ``baselines.md``, ``baselines.json`` and the heat map ``baselines.png``. A progress bar
 goes to stderr unless ``--quiet``. The definitions are those of :mod:`waterrunner.baselines`.
 
-Hook for ``waterrunner.cli.build_parser``: :func:`add_subparsers`. Matplotlib is imported only
-when ``--out`` is given.
+Matplotlib is imported only when ``--out`` is given.
 """
 
 from __future__ import annotations
@@ -27,10 +26,19 @@ from typing import Any
 
 from waterrunner import _core
 from waterrunner.baselines import DEFAULT_FREQS, DEFAULT_GAITS, TERRAINS, SurfaceSwitching
+from waterrunner.cli._args import (
+    UsageError,
+    add_param_option,
+    api_errors,
+    parse_axis,
+    positive_int,
+    print_json,
+)
 from waterrunner.envs._common import SEED_LIMIT
+from waterrunner.errors import InvalidParameterError
 from waterrunner.viz.policies import GAITS, FixedGait
 
-__all__ = ["add_subparsers"]
+__all__ = ["add_baselines"]
 
 #: API argument names → this command's flags, for error messages.
 _FLAGS = {
@@ -58,8 +66,6 @@ def _gait_list(text: str) -> list[str]:
 
 
 def _freq_list(text: str) -> list[float]:
-    from waterrunner.stability_cli import parse_axis
-
     values = parse_axis(text)
     lo, hi = _core.FREQ_MIN_HZ, _core.FREQ_MAX_HZ
     for f in values:
@@ -81,8 +87,6 @@ def _seed(text: str) -> int:
 
 
 def _switch(text: str) -> str | SurfaceSwitching:
-    from waterrunner.errors import InvalidParameterError
-
     if text in ("auto", "none"):
         return text
     ground, sep, water = text.partition(",")
@@ -94,9 +98,8 @@ def _switch(text: str) -> str | SurfaceSwitching:
         raise argparse.ArgumentTypeError(str(err)) from None
 
 
-def add_subparsers(sub: Any) -> None:
+def add_baselines(sub: Any) -> None:
     """Add ``baselines`` to the top-level subparsers."""
-    from waterrunner.cli import _param_assignment, _positive_int
     from waterrunner.envs import MAX_EPISODE_STEPS
 
     p = sub.add_parser(
@@ -116,7 +119,7 @@ def add_subparsers(sub: Any) -> None:
     )
     p.add_argument(
         "--episodes",
-        type=_positive_int,
+        type=positive_int,
         default=64,
         metavar="N",
         help="episodes per policy (default: 64)",
@@ -146,14 +149,14 @@ def add_subparsers(sub: Any) -> None:
     )
     p.add_argument(
         "--threads",
-        type=_positive_int,
+        type=positive_int,
         default=None,
         metavar="K",
         help="threads of each batch (default: one per core; results do not depend on it)",
     )
     p.add_argument(
         "--max-steps",
-        type=_positive_int,
+        type=positive_int,
         default=MAX_EPISODE_STEPS,
         metavar="N",
         help=f"time limit in control steps of 0.05 s (default: {MAX_EPISODE_STEPS}, 20 s)",
@@ -166,13 +169,7 @@ def add_subparsers(sub: Any) -> None:
         help="surface-switching baseline: auto picks its gaits from the ground and water "
         "results (running those terrains too), none skips it, or give them (default: auto)",
     )
-    p.add_argument(
-        "--param",
-        type=_param_assignment,
-        action="append",
-        metavar="NAME=VALUE",
-        help="override a robot parameter (repeatable; see `waterrunner params`)",
-    )
+    add_param_option(p, "override a robot parameter (repeatable; see `waterrunner params`)")
     p.add_argument(
         "--out", metavar="DIR", help="write baselines.md, baselines.json and baselines.png here"
     )
@@ -185,20 +182,18 @@ def _cmd_baselines(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from waterrunner.baselines import grid
-    from waterrunner.cli import _api_error, _print_json, _UsageError
-    from waterrunner.errors import InvalidParameterError
 
     out = None
     if args.out is not None:
         out = Path(args.out)
         if out.exists() and not out.is_dir():
-            raise _UsageError(args.prog, f"argument --out: {args.out!r} is not a directory")
+            raise UsageError(args.prog, f"argument --out: {args.out!r} is not a directory")
     terrains = TERRAINS if args.terrain == "all" else (args.terrain,)
     switching: bool | SurfaceSwitching = (
         args.switch if isinstance(args.switch, SurfaceSwitching) else args.switch == "auto"
     )
     params = dict(args.param or [])
-    try:
+    with api_errors(args, _FLAGS, params):
         result = grid(
             gaits=[g for group in args.gaits for g in group],
             freqs=[f for group in args.freqs for f in group],
@@ -211,10 +206,6 @@ def _cmd_baselines(args: argparse.Namespace) -> int:
             env_kwargs={"params": params} if params else None,
             progress=not args.quiet,
         )
-    except InvalidParameterError as err:
-        if params and str(err).startswith(("unknown parameter", "invalid parameter")):
-            raise _UsageError(args.prog, f"argument --param: {err}") from None
-        raise _api_error(args.prog, err, _FLAGS) from None
     data = result.to_dict()
     markdown = result.markdown()
     files: dict[str, str] = {}
@@ -234,7 +225,7 @@ def _cmd_baselines(args: argparse.Namespace) -> int:
         (out / "baselines.json").write_text(text, encoding="utf-8")
         plot_heatmap(result, out / "baselines.png")
     if args.json:
-        _print_json(data)
+        print_json(data)
         return 0
     print(markdown, end="")
     for name, path in files.items():

@@ -16,8 +16,7 @@ held, so the episode is the one at any control step, seen five times as often as
 0.05 s; a model runs at the env's own control step. The episode ends as the env ends it, or is
 truncated after ``--max-steps`` control steps (default: 20 s).
 
-Hook for ``waterrunner.cli.build_parser``: :func:`add_subparsers`. Rerun (the ``viz`` extra) is
-imported only by the handler.
+Rerun (the ``viz`` extra) is imported only by the handler.
 """
 
 from __future__ import annotations
@@ -25,7 +24,17 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-__all__ = ["DEFAULT_URL", "add_subparsers"]
+from waterrunner.cli._args import (
+    UsageError,
+    add_param_option,
+    api_errors,
+    finite_float,
+    positive_int,
+    print_json,
+    print_table,
+)
+
+__all__ = ["DEFAULT_URL", "add_record"]
 
 #: Where ``--connect`` without a URL streams to (the viewer's default gRPC proxy).
 DEFAULT_URL = "rerun+http://127.0.0.1:9876/proxy"
@@ -37,10 +46,17 @@ FIXED_GAIT_CONTROL_DT = 0.01
 DEFAULT_DURATION_S = 20.0
 
 
-def add_subparsers(sub: Any) -> None:
-    """Add ``record`` to the top-level subparsers."""
-    from waterrunner.cli import _finite_float, _param_assignment, _positive_int
+#: API / env configuration fields → this command's flags, for error messages.
+_FLAGS = {
+    "policy": "--policy",
+    "initial_freq_hz": "--policy",
+    "terrain": "--terrain",
+    "control_dt": "--control-dt",
+}
 
+
+def add_record(sub: Any) -> None:
+    """Add ``record`` to the top-level subparsers."""
     p = sub.add_parser(
         "record",
         help="record an episode of WaterRunner-v0 with Rerun (.rrd or a live viewer)",
@@ -66,33 +82,25 @@ def add_subparsers(sub: Any) -> None:
     )
     p.add_argument(
         "--max-steps",
-        type=_positive_int,
+        type=positive_int,
         metavar="N",
         help=f"truncate after N control steps (default: {DEFAULT_DURATION_S:g} s)",
     )
     p.add_argument(
         "--control-dt",
-        type=_finite_float,
+        type=finite_float,
         metavar="S",
         help=f"control step, s (default: {FIXED_GAIT_CONTROL_DT} for a fixed gait, else the env's)",
     )
     p.add_argument("--seed", type=int, default=0, help="reset seed (default: 0)")
-    p.add_argument(
-        "--param",
-        type=_param_assignment,
-        action="append",
-        metavar="NAME=VALUE",
-        help="override a robot parameter (repeatable; see `waterrunner params`)",
-    )
+    add_param_option(p, "override a robot parameter (repeatable; see `waterrunner params`)")
     p.add_argument("--json", action="store_true", help="print the episode's summary as JSON")
     p.set_defaults(handler=_cmd_record)
 
 
 def _cmd_record(args: argparse.Namespace) -> int:
-    from waterrunner.cli import _print_json, _print_table, _UsageError
-
     if args.out is None and not args.spawn and args.connect is None:
-        raise _UsageError(args.prog, "give --out FILE, --spawn or --connect (or several)")
+        raise UsageError(args.prog, "give --out FILE, --spawn or --connect (or several)")
     try:
         from gymnasium.wrappers import TimeLimit
 
@@ -101,15 +109,17 @@ def _cmd_record(args: argparse.Namespace) -> int:
         from waterrunner.viz.recording import open_stream, record_episode
     except ImportError as err:  # the viz extra is missing
         message = f"needs the viz extra (pip install 'waterrunner[viz]'): {err}"
-        raise _UsageError(args.prog, message) from None
-    policy, gait = load_policy(args.policy)
-    config: dict[str, Any] = {"terrain": args.terrain, "params": dict(args.param or [])}
-    if gait is not None:
-        config["initial_freq_hz"] = gait.freq_hz
-        config["control_dt"] = FIXED_GAIT_CONTROL_DT
-    if args.control_dt is not None:
-        config["control_dt"] = args.control_dt
-    env = WaterRunnerEnv(**config)
+        raise UsageError(args.prog, message) from None
+    params = dict(args.param or [])
+    with api_errors(args, _FLAGS, params):
+        policy, gait = load_policy(args.policy)
+        config: dict[str, Any] = {"terrain": args.terrain, "params": params}
+        if gait is not None:
+            config["initial_freq_hz"] = gait.freq_hz
+            config["control_dt"] = FIXED_GAIT_CONTROL_DT
+        if args.control_dt is not None:
+            config["control_dt"] = args.control_dt
+        env = WaterRunnerEnv(**config)
     max_steps = args.max_steps or max(1, round(DEFAULT_DURATION_S / env.dt))
     name = f"{args.policy} on {args.terrain}"
     stream = open_stream(args.out, spawn=args.spawn, connect=args.connect, name=name)
@@ -134,7 +144,7 @@ def _cmd_record(args: argparse.Namespace) -> int:
         **summary.__dict__,
     }
     if args.json:
-        _print_json(result)
+        print_json(result)
         return 0
     rows = [
         ("steps", f"{summary.steps} ({summary.sim_time:.2f} s at {result['control_dt']:g} s)"),
@@ -149,5 +159,5 @@ def _cmd_record(args: argparse.Namespace) -> int:
         ),
     ]
     print(f"recorded {name} (seed {args.seed})")
-    _print_table(rows, ("episode", "value"))
+    print_table(rows, ("episode", "value"))
     return 0

@@ -1,0 +1,232 @@
+"""What the command modules share: argument types, output, the usage error, and the step that
+calls the API and names the flag behind a bad value.
+
+The command modules (:mod:`waterrunner.cli.simulate`, ...) import this module; it imports none
+of them, nor the package's ``__init__``.
+
+A bad value the API rejects comes back as an :class:`~waterrunner.errors.InvalidParameterError`.
+:func:`api_errors` turns it into a :class:`UsageError` that names the command-line flag behind
+it (``argument --ei: ei must be > 0, got -1``), found from the error's ``name`` (the API field
+it is about, e.g. ``"ei"``, ``"k_d"``, ``"reward.energy"``) through the command's table
+``{field: flag}``; see :func:`flag_for`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import sys
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from typing import Any
+
+from waterrunner._json import jsonable
+from waterrunner.errors import InvalidParameterError
+
+__all__ = [
+    "PROG",
+    "UsageError",
+    "add_param_option",
+    "api_errors",
+    "axis_values",
+    "finite_float",
+    "flag_for",
+    "overrides",
+    "param_assignment",
+    "parse_axis",
+    "positive_int",
+    "print_json",
+    "print_table",
+]
+
+PROG = "waterrunner"
+
+
+class UsageError(Exception):
+    """A bad value found after parsing; reported like an argparse error (exit 2)."""
+
+    def __init__(self, prog: str, message: str) -> None:
+        super().__init__(message)
+        self.prog = prog
+
+
+# --------------------------------------------------------------------------------------------
+# argument types
+
+
+def finite_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid number: {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
+    return value
+
+
+def positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid integer: {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
+def param_assignment(text: str) -> tuple[str, float]:
+    """``NAME=VALUE`` (a finite number)."""
+    name, sep, value = text.partition("=")
+    name = name.strip()
+    if not sep or not name:
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
+    return name, finite_float(value.strip())
+
+
+def parse_axis(text: str) -> list[float]:
+    """An axis of values: ``a:b`` (a, a+1, …, b), ``a:b:step``, or ``v1,v2,…``."""
+    text = text.strip()
+    if ":" in text:
+        parts = [finite_float(p) for p in text.split(":")]
+        if len(parts) not in (2, 3):
+            raise argparse.ArgumentTypeError(f"expected START:STOP[:STEP], got {text!r}")
+        start, stop = parts[0], parts[1]
+        step = parts[2] if len(parts) == 3 else 1.0
+        if step <= 0 or stop < start:
+            raise argparse.ArgumentTypeError(f"need START <= STOP and STEP > 0, got {text!r}")
+        n = math.floor((stop - start) / step + 1e-9) + 1
+        if n > 10_000:
+            raise argparse.ArgumentTypeError(f"{text!r} has more than 10000 values")
+        return [start + i * step for i in range(n)]
+    return [finite_float(p) for p in text.split(",") if p.strip()]
+
+
+def axis_values(groups: list[list[float]]) -> list[float]:
+    """The values of an ``nargs="+"`` option of :func:`parse_axis` groups, in order."""
+    return [v for g in groups for v in g]
+
+
+def add_param_option(p: argparse.ArgumentParser, help_text: str) -> None:
+    """The repeatable ``--param NAME=VALUE`` (a model parameter override)."""
+    p.add_argument(
+        "--param", type=param_assignment, action="append", metavar="NAME=VALUE", help=help_text
+    )
+
+
+def overrides(args: argparse.Namespace, reserved: Sequence[str] = ()) -> dict[str, float]:
+    """The ``--param`` overrides; a name in ``reserved`` (one with its own flag) is refused."""
+    params = dict(args.param or [])
+    clash = sorted(set(reserved) & params.keys())
+    if clash:
+        raise UsageError(args.prog, f"argument --param: set {clash[0]} with its own flag")
+    return params
+
+
+# --------------------------------------------------------------------------------------------
+# output
+
+
+def print_json(obj: Any) -> None:
+    sys.stdout.write(json.dumps(jsonable(obj), indent=2, allow_nan=False) + "\n")
+
+
+def print_table(rows: Sequence[Sequence[str]], headers: Sequence[str]) -> None:
+    widths = [max(len(r[i]) for r in (headers, *rows)) for i in range(len(headers))]
+
+    def line(cells: Sequence[str]) -> str:
+        return "  ".join(c.ljust(w) for c, w in zip(cells, widths, strict=True)).rstrip()
+
+    print(line(headers))
+    print(line(["-" * w for w in widths]))
+    for r in rows:
+        print(line(r))
+
+
+# --------------------------------------------------------------------------------------------
+# API errors → flags
+
+
+def _candidates(name: str) -> Iterator[str]:
+    """``"a.b[2].c"`` → ``"a.b[2].c"``, ``"a.b.c"``, ``"a.b"``, ``"a"``: the field, then the
+    fields that hold it (an index into a sequence field names the field)."""
+    yield name
+    parts = re.sub(r"\[[^\]]*\]", "", name).split(".")
+    for n in range(len(parts), 0, -1):
+        yield ".".join(parts[:n])
+
+
+def _field_of_message(message: str) -> str | None:
+    """The field as the messages of the Python API spell it today: their first word (``ei must
+    be > 0``), or ``params`` for the core's ``unknown parameter`` / ``invalid parameter``.
+
+    Transitional: used only for an error without a ``name``. Delete it once every
+    :class:`~waterrunner.errors.InvalidParameterError` carries one.
+    """
+    if message.startswith(("unknown parameter", "invalid parameter")):
+        return "params"
+    m = re.match(r"\w+", message)
+    return m.group(0) if m else None
+
+
+def flag_for(
+    err: InvalidParameterError,
+    flags: Mapping[str, str],
+    params: Mapping[str, float] | None = None,
+) -> str | None:
+    """The flag behind ``err``, from the field it names (``err.name``): ``--param`` if the
+    command takes overrides (``params``: those the user gave, None if it takes none) and the
+    field is one of them; else the command's flag for the field in ``flags`` (or for a field
+    holding it: ``"reward.energy"`` falls back to ``"reward"``); else ``--param`` for the field
+    ``params``; None if no flag is to blame.
+
+    >>> e = InvalidParameterError("must be > 0, got -1")
+    >>> e.name = "freq_hz"
+    >>> flag_for(e, {"freq_hz": "--freq"}), flag_for(e, {})
+    ('--freq', None)
+    >>> e.name = "mu_k"
+    >>> flag_for(e, {"freq_hz": "--freq"}, {"mu_k": -1.0})
+    '--param'
+    """
+    name = getattr(err, "name", None)
+    if name is None:
+        name = _field_of_message(str(err))
+    if not isinstance(name, str) or not name:
+        return None
+    fields = list(_candidates(name))
+    if params is not None and any(field in params for field in fields):
+        return "--param"
+    for field in fields:
+        if field in flags:
+            return flags[field]
+    if params is not None and "params" in fields:
+        return "--param"
+    return None
+
+
+def usage_error(
+    prog: str,
+    err: InvalidParameterError,
+    flags: Mapping[str, str],
+    params: Mapping[str, float] | None = None,
+) -> UsageError:
+    """``err`` as a usage error, ``argument --ei: ...`` when :func:`flag_for` finds the flag."""
+    flag = flag_for(err, flags, params)
+    message = str(err)
+    return UsageError(prog, f"argument {flag}: {message}" if flag else message)
+
+
+@contextmanager
+def api_errors(
+    args: argparse.Namespace,
+    flags: Mapping[str, str],
+    params: Mapping[str, float] | None = None,
+) -> Iterator[None]:
+    """Call the API inside: a bad value it rejects becomes a :class:`UsageError` naming the
+    flag (the command's ``flags``: API field → flag; ``params``: the command's ``--param``
+    overrides, None if it has no ``--param``)."""
+    try:
+        yield
+    except InvalidParameterError as err:
+        raise usage_error(args.prog, err, flags, params) from None
