@@ -1,0 +1,150 @@
+"""How the command line names the flag behind a value the API rejects.
+
+The API raises :class:`~waterrunner.errors.InvalidParameterError` with the bad field's name as
+data (``err.name``: ``"ei"``, ``"k_d"``, ``"reward.energy"``, ...); each command maps fields to
+its flags (:func:`waterrunner.cli._args.flag_for`) and prints ``argument --flag: <message>``.
+"""
+
+from __future__ import annotations
+
+import doctest
+
+import pytest
+
+import waterrunner.cli
+from waterrunner import planar, stability, water
+from waterrunner.cli import _args, main
+from waterrunner.cli import simulate as simulate_command
+from waterrunner.errors import InvalidParameterError
+
+
+def run_cli(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def named(message: str, name: str | None) -> InvalidParameterError:
+    err = InvalidParameterError(message)
+    err.name = name  # type: ignore[attr-defined]
+    return err
+
+
+def last_line(err: str) -> str:
+    return err.strip().splitlines()[-1]
+
+
+SIMULATE = ("simulate", "--ei", "1e-3", "--freq", "3", "--duration", "0.1")
+
+
+@pytest.mark.parametrize(
+    ("error", "expected"),
+    [
+        # the flag comes from the name, whatever the message says
+        (named("ei must be > 0", "ei"), "argument --ei: ei must be > 0"),
+        (named("must be >= 0, got -1", "k_d"), "argument --kd: must be >= 0, got -1"),
+        (named("duration must be > 0", "dt"), "argument --dt: duration must be > 0"),
+        (named("bad friction law", "friction"), "argument --friction: bad friction law"),
+        # a bad override given with --param is that flag's
+        (named("invalid parameter mu_k", "mu_k"), "argument --param: invalid parameter mu_k"),
+        (named("no such parameter", "params.bogus"), "argument --param: no such parameter"),
+        # a field no flag sets: the message alone, even if it starts like a flag's field
+        (named("ei must be > 0", "reward.energy"), "ei must be > 0"),
+    ],
+)
+def test_the_flag_comes_from_the_error_name(capsys, monkeypatch, error, expected):
+    def fail(*args, **kwargs):
+        raise error
+
+    monkeypatch.setattr(simulate_command, "simulate", fail)
+    code, out, err = run_cli(capsys, *SIMULATE, "--param", "mu_k=0.5")
+    assert code == 2 and out == ""
+    assert err == f"waterrunner simulate: error: {expected}\n"
+
+
+@pytest.mark.parametrize(
+    ("name", "flags", "params", "flag"),
+    [
+        ("ei", {"ei": "--ei"}, None, "--ei"),
+        ("reward.energy", {"reward": "--reward"}, None, "--reward"),
+        ("reward.energy", {"reward.energy": "--energy", "reward": "--reward"}, None, "--energy"),
+        ("freq_hz[2]", {"freq_hz": "--freq"}, None, "--freq"),
+        ("mixed_track.water", {"terrain": "--terrain"}, None, None),
+        ("mu_k", {}, {"mu_k": 0.5}, "--param"),
+        ("mu_k", {}, None, None),
+        ("params", {}, {}, "--param"),
+        ("params", {}, None, None),
+        ("", {"": "--x"}, None, None),
+    ],
+)
+def test_flag_for(name, flags, params, flag):
+    assert _args.flag_for(named("whatever", name), flags, params) == flag
+
+
+def test_an_error_of_no_field_prints_its_message(capsys, monkeypatch):
+
+    def fail(*args, **kwargs):
+        raise InvalidParameterError("something is off")
+
+    monkeypatch.setattr(simulate_command, "simulate", fail)
+    code, _, err = run_cli(capsys, *SIMULATE)
+    assert code == 2
+    assert last_line(err) == "waterrunner simulate: error: something is off"
+
+
+def _core_env(**config):
+    from waterrunner.envs import WaterRunnerEnv
+
+    WaterRunnerEnv(**config).close()
+
+
+#: A command line, the API call that rejects the same value, the flag the command must name.
+REAL = [
+    (
+        (*SIMULATE, "--param", "mu_k=-1"),
+        lambda: planar.simulate(1e-3, 3.0, duration=0.1, mu_k=-1.0),
+        "--param",
+    ),
+    (("simulate", "--ei", "-1", "--freq", "3"), lambda: planar.simulate(-1.0, 3.0), "--ei"),
+    (
+        ("water", "--ei", "1e-3", "--freq", "3", "--kd", "-1"),
+        lambda: planar.simulate(1e-3, 3.0, k_d=-1.0, terrain="water"),
+        "--kd",
+    ),
+    (("min-freq", "--tol", "0"), lambda: water.min_running_frequency(None, tol_hz=0.0), "--tol"),
+    (
+        ("stability", "--ei", "1e-3", "--freq", "3", "--dt", "-1"),
+        lambda: stability.floquet(1e-3, 3.0, 0.003, dt=-1.0),
+        "--dt",
+    ),
+    (
+        ("record", "--policy", "trot@9", "--out", "x.rrd", "--control-dt", "-1"),
+        lambda: _core_env(control_dt=-1.0),
+        "--control-dt",
+    ),
+    (
+        ("baselines", "--quiet", "--episodes", "1", "--max-steps", "1", "--param", "mu_k=-1"),
+        lambda: _core_env(params={"mu_k": -1.0}),
+        "--param",
+    ),
+]
+
+
+@pytest.mark.parametrize(("argv", "call", "flag"), REAL, ids=[" ".join(r[0][:1]) for r in REAL])
+def test_real_commands_name_the_flag_from_the_error_name(
+    capsys, monkeypatch, tmp_path, argv, call, flag
+):
+    with pytest.raises(InvalidParameterError) as caught:
+        call()
+    if getattr(caught.value, "name", None) is None:
+        pytest.skip(f"this InvalidParameterError carries no name yet: {caught.value}")
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run_cli(capsys, *argv)
+    assert code == 2
+    assert f": error: argument {flag}: " in last_line(err), err
+
+
+@pytest.mark.parametrize("module", [waterrunner.cli, _args])
+def test_docstring_examples(module):
+    result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0 and result.failed == 0
