@@ -32,6 +32,7 @@ __all__ = [
     "ProgressFn",
     "StderrProgress",
     "fmt",
+    "invalid",
     "output_dir",
     "overrides_note",
     "paper_overrides",
@@ -54,6 +55,14 @@ PAPER_OPTIMUM_EI = (7.65e-4, 1.81e-3)
 
 ProgressFn = Callable[[int, int, str], None]
 """``progress(done, total, label)``: called before each step and once with done == total."""
+
+
+def invalid(name: str, message: str) -> InvalidParameterError:
+    """An :class:`~waterrunner.errors.InvalidParameterError` about the argument ``name``, which
+    it carries as ``err.name`` (the command line finds the flag to blame from it)."""
+    err = InvalidParameterError(message)
+    setattr(err, "name", name)  # noqa: B010 (the attribute is data the class does not declare)
+    return err
 
 
 class StderrProgress:
@@ -88,8 +97,9 @@ def progress_fn(
         return StderrProgress(title, unit, every)
     if callable(progress):
         return progress
-    raise InvalidParameterError(
-        f"progress must be None, a bool or a callable(done, total, label), got {progress!r}"
+    raise invalid(
+        "progress",
+        f"progress must be None, a bool or a callable(done, total, label), got {progress!r}",
     )
 
 
@@ -140,7 +150,7 @@ def output_dir(out_dir: str | os.PathLike[str]) -> Path:
     """The output folder, created if missing; an existing non-folder is an error."""
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
-        raise InvalidParameterError(f"out_dir {str(out)!r} exists and is not a directory")
+        raise invalid("out_dir", f"out_dir {str(out)!r} exists and is not a directory")
     out.mkdir(parents=True, exist_ok=True)
     return out
 
@@ -151,10 +161,10 @@ def paper_overrides(params: Mapping[str, float] | None) -> dict[str, float]:
     overrides = {k: v for k, v in PAPER_GROUND_PARAMS.items() if k in known}
     overrides.update(params or {})
     if "ei" in overrides:
-        raise InvalidParameterError("params may not set ei: the figures choose it")
+        raise invalid("params", "params may not set ei: the figures choose it")
     unknown = sorted(set(overrides) - set(known))
     if unknown:
-        raise InvalidParameterError(f"unknown parameter {unknown[0]!r}")
+        raise invalid(f"params.{unknown[0]}", f"unknown parameter {unknown[0]!r}")
     return overrides
 
 

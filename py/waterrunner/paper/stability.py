@@ -35,9 +35,9 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Rectangle
 
-from waterrunner.errors import InvalidParameterError
 from waterrunner.paper._common import (
     ProgressFn,
+    invalid,
     output_dir,
     paper_overrides,
     progress_fn,
@@ -562,7 +562,7 @@ def reproduce_stability(
     """
     overrides = paper_overrides({**PAPER_PARAMS, **(params or {})})
     if "k_d" in overrides:
-        raise InvalidParameterError("params may not set k_d: the figures choose it")
+        raise invalid("params", "params may not set k_d: the figures choose it")
     report = progress_fn(progress, "stability map", "cells", every=1)
     dt = FLOQUET_DEFAULT_DT if dt is None else dt
     out = output_dir(out_dir)
