@@ -144,6 +144,35 @@ def test_real_commands_name_the_flag_from_the_error_name(
     assert f": error: argument {flag}: " in last_line(err), err
 
 
+@pytest.mark.parametrize(
+    ("argv", "flag"),
+    [
+        (("paper", "ground", "--duration", "0.5"), "--duration"),
+        (("paper", "ground", "--param", "ei=1"), "--param"),
+        (("paper", "ground", "--param", "bogus=1"), "--param"),
+        (("paper", "water", "--ei-count", "1"), "--ei-count"),
+        (("paper", "water", "--ground-duration", "0.5"), "--ground-duration"),
+        (("paper", "stability", "--param", "k_d=1"), "--param"),
+    ],
+)
+def test_the_paper_reproductions_name_their_fields(capsys, monkeypatch, tmp_path, argv, flag):
+    """Their errors carry ``name``: the flag is found with the message's text ignored."""
+    monkeypatch.setattr(_args, "_field_of_message", lambda message: None)
+    code, _, err = run_cli(capsys, *argv[:2], "--out", str(tmp_path / "out"), *argv[2:])
+    assert code == 2
+    assert f": error: argument {flag}: " in last_line(err), err
+    assert not (tmp_path / "out").exists()
+
+
+def test_an_out_dir_that_is_a_file_names_out(capsys, monkeypatch, tmp_path):
+    monkeypatch.setattr(_args, "_field_of_message", lambda message: None)
+    target = tmp_path / "file"
+    target.write_text("x")
+    code, _, err = run_cli(capsys, "paper", "ground", "--out", str(target), "--quiet")
+    assert code == 2
+    assert ": error: argument --out: " in last_line(err), err
+
+
 @pytest.mark.parametrize("module", [waterrunner.cli, _args])
 def test_docstring_examples(module):
     result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
