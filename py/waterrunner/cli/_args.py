@@ -39,6 +39,7 @@ __all__ = [
     "positive_int",
     "print_json",
     "print_table",
+    "usage_error",
 ]
 
 PROG = "waterrunner"
