@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from waterrunner._core import default_params
+from waterrunner._json import jsonable
 from waterrunner.errors import InvalidParameterError
 
 if TYPE_CHECKING:
@@ -30,9 +31,8 @@ __all__ = [
     "PAPER_OPTIMUM_EI",
     "ProgressFn",
     "StderrProgress",
-    "finite_or_none",
     "fmt",
-    "jsonable",
+    "invalid",
     "output_dir",
     "overrides_note",
     "paper_overrides",
@@ -55,6 +55,14 @@ PAPER_OPTIMUM_EI = (7.65e-4, 1.81e-3)
 
 ProgressFn = Callable[[int, int, str], None]
 """``progress(done, total, label)``: called before each step and once with done == total."""
+
+
+def invalid(name: str, message: str) -> InvalidParameterError:
+    """An :class:`~waterrunner.errors.InvalidParameterError` about the argument ``name``, which
+    it carries as ``err.name`` (the command line finds the flag to blame from it)."""
+    err = InvalidParameterError(message)
+    setattr(err, "name", name)  # noqa: B010 (the attribute is data the class does not declare)
+    return err
 
 
 class StderrProgress:
@@ -89,16 +97,10 @@ def progress_fn(
         return StderrProgress(title, unit, every)
     if callable(progress):
         return progress
-    raise InvalidParameterError(
-        f"progress must be None, a bool or a callable(done, total, label), got {progress!r}"
+    raise invalid(
+        "progress",
+        f"progress must be None, a bool or a callable(done, total, label), got {progress!r}",
     )
-
-
-def finite_or_none(v: float | None) -> float | None:
-    if v is None:
-        return None
-    v = float(v)
-    return v if math.isfinite(v) else None
 
 
 def fmt(v: object, digits: int = 6) -> str:
@@ -137,25 +139,6 @@ def sci(v: float, digits: int = 3) -> str:
     return f"{mant}e{int(exp)}"
 
 
-def jsonable(obj: Any) -> Any:
-    """Paths to str, numpy scalars and arrays to Python, non-finite floats to None."""
-    if isinstance(obj, dict):
-        return {str(k): jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, np.ndarray):
-        return jsonable(obj.tolist())
-    if isinstance(obj, (list, tuple)):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, Path):
-        return str(obj)
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (int, np.integer)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        return finite_or_none(float(obj))
-    return obj
-
-
 def write_manifest(path: Path, manifest: dict[str, Any]) -> dict[str, Any]:
     """Write ``manifest`` (made JSON-safe) to ``path`` and return the JSON-safe version."""
     safe = jsonable(manifest)
@@ -167,7 +150,7 @@ def output_dir(out_dir: str | os.PathLike[str]) -> Path:
     """The output folder, created if missing; an existing non-folder is an error."""
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
-        raise InvalidParameterError(f"out_dir {str(out)!r} exists and is not a directory")
+        raise invalid("out_dir", f"out_dir {str(out)!r} exists and is not a directory")
     out.mkdir(parents=True, exist_ok=True)
     return out
 
@@ -178,10 +161,10 @@ def paper_overrides(params: Mapping[str, float] | None) -> dict[str, float]:
     overrides = {k: v for k, v in PAPER_GROUND_PARAMS.items() if k in known}
     overrides.update(params or {})
     if "ei" in overrides:
-        raise InvalidParameterError("params may not set ei: the figures choose it")
+        raise invalid("params", "params may not set ei: the figures choose it")
     unknown = sorted(set(overrides) - set(known))
     if unknown:
-        raise InvalidParameterError(f"unknown parameter {unknown[0]!r}")
+        raise invalid(f"params.{unknown[0]}", f"unknown parameter {unknown[0]!r}")
     return overrides
 
 
