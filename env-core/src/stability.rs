@@ -38,6 +38,7 @@ use crate::floquet::{
 };
 use crate::math::Real;
 use crate::poincare::{PeriodicSystem, SectionState};
+use crate::rng::splitmix64;
 use nalgebra::{Complex, DMatrix};
 
 /// Integration step for Floquet work on the planar robot (s): 5e-5, a quarter of the planar
@@ -326,17 +327,13 @@ pub fn classify(
     }
 }
 
-/// Deterministic uniform numbers in [−1, 1) (SplitMix64), for the perturbed samples.
+/// Deterministic uniform numbers in [−1, 1) (the SplitMix64 stream of [`crate::rng`]), for the
+/// perturbed samples.
 struct SplitMix(u64);
 
 impl SplitMix {
     fn next_signed(&mut self) -> Real {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as Real / (1u64 << 52) as Real - 1.0
+        (splitmix64(&mut self.0) >> 11) as Real / (1u64 << 52) as Real - 1.0
     }
 }
 
