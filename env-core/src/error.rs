@@ -8,14 +8,14 @@ pub enum ModelError {
     /// A parameter has a value outside its valid range.
     #[error("invalid parameter `{name}` = {value}: {reason}")]
     InvalidParam {
-        /// Field name, as in [`crate::params::Params`].
+        /// Field name, as in [`crate::model::params::Params`].
         name: String,
         /// The rejected value.
         value: f64,
         /// What the value must satisfy.
         reason: String,
     },
-    /// A parameter name that [`crate::params::Params`] does not have.
+    /// A parameter name that [`crate::model::params::Params`] does not have.
     #[error("unknown parameter `{0}`")]
     UnknownParam(String),
     /// A run option (duration, step, frequency, ...) is invalid.

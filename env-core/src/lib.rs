@@ -23,50 +23,42 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod analysis;
 pub mod batch;
-pub mod cantilever;
-pub mod contact;
+pub mod drive;
+pub mod dynamics;
 pub mod env;
 pub mod error;
-pub mod floquet;
-pub mod footpad;
-pub mod integrator;
-pub mod linkage;
 pub mod math;
-pub mod motor;
-pub mod oscillator;
-pub mod pad;
-pub mod parallel;
-pub mod params;
+pub mod model;
 pub mod planar;
-pub mod poincare;
 pub mod render;
 pub mod rng;
 pub mod spatial;
-pub mod stability;
-pub mod stability_map;
-pub mod terrain;
-pub mod water;
 
 pub use error::ModelError;
 
 /// The names most users need, in one import.
 pub mod prelude {
+    pub use crate::analysis::floquet::{
+        lstsq, map_jacobian, shooting, LstsqFit, ShootingFit, ShootingOptions,
+    };
+    pub use crate::analysis::oscillator::ForcedOscillator;
+    pub use crate::analysis::poincare::{PeriodicSystem, PlanarPoincare, SectionState};
+    pub use crate::analysis::stability::{
+        analyse, Classification, FloquetAnalysis, FloquetOptions, Method, Samples,
+    };
+    pub use crate::analysis::stability_map::{stability_map, MapCell, MapSpec, StabilityMap};
     pub use crate::batch::{Batch, BatchInfo};
-    pub use crate::contact::FrictionMode;
+    pub use crate::dynamics::contact::FrictionMode;
     pub use crate::env::{
         EnvConfig, EpisodeEnd, RobotEnv, RobotState, StepInfo, TerrainPreset, ACTION_DIM, OBS_DIM, OBS_NAMES,
     };
     pub use crate::error::ModelError;
-    pub use crate::floquet::{lstsq, map_jacobian, shooting, LstsqFit, ShootingFit, ShootingOptions};
-    pub use crate::linkage::{LegKinematics, Linkage};
-    pub use crate::oscillator::ForcedOscillator;
-    pub use crate::params::Params;
+    pub use crate::model::linkage::{LegKinematics, Linkage};
+    pub use crate::model::params::Params;
+    pub use crate::model::terrain::{Surface, Terrain};
     pub use crate::planar::{PlanarConfig, PlanarModel, PlanarRun, PlanarSummary};
-    pub use crate::poincare::{PeriodicSystem, PlanarPoincare, SectionState};
     pub use crate::rng::Rng;
     pub use crate::spatial::{Command, SpatialModel, SpatialOptions};
-    pub use crate::stability::{analyse, Classification, FloquetAnalysis, FloquetOptions, Method, Samples};
-    pub use crate::stability_map::{stability_map, MapCell, MapSpec, StabilityMap};
-    pub use crate::terrain::{Surface, Terrain};
 }

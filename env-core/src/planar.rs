@@ -20,15 +20,15 @@
 //!   divided by its largest deviation; the run is steady from the first sample after which every
 //!   scaled deviation stays below 2 % (the paper's criterion in §IV-B).
 
-use crate::contact::{normal_energy, normal_force, regularized_friction, FrictionMode};
+use crate::dynamics::contact::{normal_energy, normal_force, regularized_friction, FrictionMode};
+use crate::dynamics::integrator::{rk4_step_with_k1, OdeSystem};
+use crate::dynamics::water::{Cavity, Water};
 use crate::error::ModelError;
-use crate::integrator::{rk4_step_with_k1, OdeSystem};
-use crate::linkage::{LegKinematics, Linkage};
 use crate::math::{Real, Vec2};
-use crate::pad::Pad;
-use crate::params::Params;
-use crate::terrain::{Surface, Terrain};
-use crate::water::{Cavity, Water};
+use crate::model::linkage::{LegKinematics, Linkage};
+use crate::model::pad::Pad;
+use crate::model::params::Params;
+use crate::model::terrain::{Surface, Terrain};
 use std::cell::Cell;
 use std::f64::consts::{PI, TAU};
 

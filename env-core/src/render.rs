@@ -8,12 +8,12 @@
 //! ([`SpatialModel::applied_forces`]); [`RenderState::resultant`] sums them per part and
 //! surface at their magnitude-weighted centre, one arrow per leg, tail or body.
 
+use crate::dynamics::water::Cavity;
 use crate::env::RobotState;
 use crate::error::ModelError;
 use crate::math::{Real, Vec2, Vec3};
+use crate::model::terrain::{Surface, Terrain};
 use crate::spatial::{idx, AppliedForce, ForceSite, SpatialModel, SpatialState, LEGS};
-use crate::terrain::{Surface, Terrain};
-use crate::water::Cavity;
 
 /// One leg's geometry, world frame (m).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,5 +1,5 @@
 //! The spatial robot (docs/model.md §9): a 6-DoF rigid body carrying four legs whose cranks are driven
-//! independently by DC gearmotors under the phase controller of [`crate::motor`] (or
+//! independently by DC gearmotors under the phase controller of [`crate::drive::motor`] (or
 //! kinematically), a passive tail with its pad, and the open-frame body, on a [`Terrain`] of
 //! ground and water that meet at beaches. Owns the state layout (body, pads, cranks, energy
 //! accumulators), the equations of motion and one physics step; observations and rewards live
@@ -27,16 +27,16 @@
 //! - Locked mode (rotations and lateral motion frozen) with a trot and kinematic cranks is the
 //!   planar model.
 
-use crate::contact::normal_force;
+use crate::drive::motor::{DcDrive, MotorState, PhaseController};
+use crate::dynamics::contact::normal_force;
+use crate::dynamics::integrator::{lawson_rk4_step_with_k1, OdeSystem};
+use crate::dynamics::water::{Cavity, Water};
 use crate::error::ModelError;
-use crate::integrator::{lawson_rk4_step_with_k1, OdeSystem};
-use crate::linkage::{Linkage, LinkageTable};
 use crate::math::{cross, perp, rotate, tanh, Mat3, Quat, Real, Vec2, Vec3};
-use crate::motor::{DcDrive, MotorState, PhaseController};
-use crate::pad::Pad;
-use crate::params::Params;
-use crate::terrain::{Surface, Terrain};
-use crate::water::{Cavity, Water};
+use crate::model::linkage::{Linkage, LinkageTable};
+use crate::model::pad::Pad;
+use crate::model::params::Params;
+use crate::model::terrain::{Surface, Terrain};
 use nalgebra::UnitQuaternion;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 

@@ -3,8 +3,8 @@
 //! action names the robot and the element and leaves every robot's state as it was.
 
 use env_core::env::{Randomization, ResetNoise, UniformRange};
+use env_core::model::terrain::Surface;
 use env_core::prelude::*;
-use env_core::terrain::Surface;
 
 fn option_name(config: EnvConfig) -> String {
     match Batch::new(config, 2) {

@@ -5,9 +5,9 @@
 //! the kinematic cranks; and the figures a running robot reports are those a 100 g robot with
 //! four 1.5 W micro gearmotors can produce.
 
+use env_core::model::terrain::Surface;
 use env_core::prelude::*;
 use env_core::spatial::{idx, Command, SpatialModel, SpatialOptions, LEGS};
-use env_core::terrain::Surface;
 use std::f64::consts::TAU;
 
 fn kinetic(m: &SpatialModel, s: &env_core::spatial::SpatialState) -> f64 {
@@ -111,7 +111,7 @@ fn a_running_robot_draws_what_four_micro_gearmotors_can_give() {
     // mean draw a few watts; cranks no faster than the motor's no-load speed.
     let p = Params::default();
     let m = SpatialModel::new(p.clone(), SpatialOptions::default()).unwrap();
-    let drive = env_core::motor::DcDrive::new(&p);
+    let drive = env_core::drive::motor::DcDrive::new(&p);
     for (surface, freq) in [(Surface::Ground, 7.0), (Surface::Water, 9.0)] {
         let terrain = Terrain::uniform(surface);
         let cmd = Command::trot(freq);

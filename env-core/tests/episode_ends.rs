@@ -4,8 +4,8 @@
 //! is, with reward 0 and the same flags, until it is reset; the info arrays say which end it was.
 
 use env_core::env::action::action_of;
+use env_core::model::terrain::Surface;
 use env_core::prelude::*;
-use env_core::terrain::Surface;
 
 fn env(terrain: TerrainPreset, max_steps: Option<u32>) -> RobotEnv {
     RobotEnv::new(EnvConfig { terrain, max_steps, ..EnvConfig::default() }).unwrap()

@@ -6,10 +6,10 @@
 //! the same start, other seeds or a later reset of the same robot (its stream goes on) give other
 //! starts and other tracks.
 
+use env_core::drive::motor::wrap_pi;
 use env_core::env::{obs_idx, ResetNoise};
-use env_core::motor::wrap_pi;
+use env_core::model::terrain::Surface;
 use env_core::prelude::*;
-use env_core::terrain::Surface;
 use std::f64::consts::{PI, TAU};
 
 #[test]

@@ -71,7 +71,7 @@ fn one_and_two_threads_give_identical_maps() {
 fn a_cell_equals_its_single_analysis() {
     let s = spec(Method::Shooting);
     let map = stability_map(&s).unwrap();
-    let cell = env_core::stability_map::analyse_cell(&s, 1.22e-3, 0.003, 7.0, 3).unwrap();
+    let cell = env_core::analysis::stability_map::analyse_cell(&s, 1.22e-3, 0.003, 7.0, 3).unwrap();
     assert_eq!(map.cell(1, 0, 1), &cell);
 }
 

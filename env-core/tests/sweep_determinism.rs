@@ -1,7 +1,7 @@
 //! Parallel sweeps give bit-identical results whatever the number of threads (rayon pools of 1
 //! and 2), and equal to the same runs made one by one.
 
-use env_core::footpad::{distance_per_step_grid, peak_pressures};
+use env_core::analysis::footpad::{distance_per_step_grid, peak_pressures};
 use env_core::prelude::*;
 
 fn in_pool<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {

@@ -3,9 +3,9 @@
 //! finite rate set by the open frame's buoyancy and drag; a trot's forward speed on water
 //! saturates at a basilisk's speed instead of growing, and it holds its course.
 
+use env_core::model::terrain::Surface;
 use env_core::prelude::*;
 use env_core::spatial::{idx, Command, ForceSite, SpatialModel, SpatialOptions, LEGS};
-use env_core::terrain::Surface;
 use std::f64::consts::PI;
 
 #[test]

@@ -5,8 +5,8 @@
 
 use env_core::env::action::action_of;
 use env_core::env::ResetNoise;
+use env_core::model::terrain::Surface;
 use env_core::prelude::*;
-use env_core::terrain::Surface;
 
 /// Hold `command` until the episode ends or `seconds` pass; the final info.
 fn run(

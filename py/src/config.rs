@@ -9,7 +9,7 @@
 
 use crate::errors::to_py;
 use env_core::env::{EnvConfig, Randomization, TerrainPreset, UniformRange};
-use env_core::terrain::Surface;
+use env_core::model::terrain::Surface;
 use env_core::ModelError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};

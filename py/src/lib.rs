@@ -33,7 +33,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     constants::add(m)?;
     render::add(m)?;
     m.add("PLANAR_DEFAULT_DT", env_core::planar::PlanarConfig::DEFAULT_DT_S)?;
-    m.add("FLOQUET_DEFAULT_DT", env_core::stability::FLOQUET_DT_S)?;
+    m.add("FLOQUET_DEFAULT_DT", env_core::analysis::stability::FLOQUET_DT_S)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

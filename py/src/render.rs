@@ -5,9 +5,9 @@
 use crate::errors::to_py;
 use env_core::batch::Batch;
 use env_core::math::Vec3;
+use env_core::model::terrain::Surface;
 use env_core::render::{LegRender, RenderState};
 use env_core::spatial::{ForceSite, LEGS};
-use env_core::terrain::Surface;
 use env_core::ModelError;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;

@@ -3,7 +3,7 @@
 //! returns a dict of NumPy arrays and numbers; options arrive as a dict and are checked by name.
 
 use crate::errors::{to_py, IntoPyResult};
-use env_core::floquet::ShootingOptions;
+use env_core::analysis::floquet::ShootingOptions;
 use env_core::prelude::*;
 use numpy::{Complex64, IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -199,7 +199,7 @@ pub fn stability_map<'py>(
     let friction: FrictionMode = friction.parse().map_err(pyo3::exceptions::PyValueError::new_err)?;
     let options = options_from(method, coords, samples, options)?;
     let spec = MapSpec { base, friction, ei, k_d, freq_hz, dt_s, options };
-    let map = py.detach(move || env_core::stability_map::stability_map(&spec)).py_err()?;
+    let map = py.detach(move || env_core::analysis::stability_map::stability_map(&spec)).py_err()?;
     let width = map.cells.iter().map(|c| c.multipliers.len()).max().unwrap_or(0);
     let nan = Complex64::new(f64::NAN, f64::NAN);
     let mut lambda = Vec::with_capacity(map.cells.len() * width);

@@ -3,8 +3,8 @@
 
 use crate::errors::IntoPyResult;
 use crate::planar::params_from;
-use env_core::cantilever::{self, Load};
-use env_core::footpad::{self, FootpadStudy};
+use env_core::analysis::footpad::{self, FootpadStudy};
+use env_core::model::cantilever::{self, Load};
 use env_core::prelude::*;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;

@@ -39,11 +39,11 @@
 //! # Ok::<(), env_core::ModelError>(())
 //! ```
 
+use crate::batch::parallel;
 use crate::batch::BatchInfo;
 use crate::env::action::{command_of, first_non_finite, ACTION_DIM};
 use crate::env::{EnvConfig, RobotEnv, RobotState, StepInfo, OBS_DIM};
 use crate::error::ModelError;
-use crate::parallel;
 use crate::rng::Rng;
 
 /// N robots sharing one configuration.

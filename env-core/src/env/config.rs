@@ -17,10 +17,10 @@
 
 use crate::error::ModelError;
 use crate::math::Real;
-use crate::params::Params;
+use crate::model::params::Params;
+use crate::model::terrain::{Surface, Terrain};
 use crate::rng::Rng;
 use crate::spatial::SpatialOptions;
-use crate::terrain::{Surface, Terrain};
 
 /// A closed interval to draw a value uniformly from (`low == high` is a fixed value).
 #[derive(Debug, Clone, Copy, PartialEq)]

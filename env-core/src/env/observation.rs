@@ -27,8 +27,8 @@
 //! produce) is written as 0 and reported, and the robot is then terminated as diverged.
 
 use crate::math::{Real, Vec3};
+use crate::model::terrain::{Surface, Terrain};
 use crate::spatial::{idx, Command, SpatialModel, SpatialState, LEGS};
-use crate::terrain::{Surface, Terrain};
 use std::f64::consts::TAU;
 
 /// Length of one observation.
@@ -207,7 +207,7 @@ pub fn write_observation(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::Params;
+    use crate::model::params::Params;
     use crate::spatial::SpatialOptions;
 
     #[test]

@@ -39,9 +39,9 @@ use crate::env::observation::{write_observation, OBS_DIM};
 use crate::env::reward::RewardTerms;
 use crate::error::ModelError;
 use crate::math::Real;
+use crate::model::terrain::{Surface, Terrain};
 use crate::rng::Rng;
 use crate::spatial::{idx, Command, SpatialModel, SpatialState, LEGS, STATE_LEN};
-use crate::terrain::{Surface, Terrain};
 use nalgebra::UnitQuaternion;
 
 /// How an episode ended.

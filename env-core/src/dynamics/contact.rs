@@ -56,7 +56,7 @@ impl std::str::FromStr for FrictionMode {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::Params;
+    use crate::model::params::Params;
 
     #[test]
     fn static_penetration_is_1_25_mm_at_0_49_n() {

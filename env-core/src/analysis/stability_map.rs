@@ -1,18 +1,18 @@
 //! The stability map of the planar robot (paper Fig. 13): every cell of a sweep over footpad
 //! stiffness EI × joint damping K_d × running frequency is analysed by [`analyse`] and keeps
 //! its multipliers and class. Cells run in parallel on rayon (the `parallel` feature, through
-//! [`crate::parallel`]) and are
+//! [`crate::batch::parallel`]) and are
 //! independent, each seeded with `options.seed` + its index, so the map is bit-identical
 //! whatever the thread count, and identical without the feature.
 
-use crate::contact::FrictionMode;
+use crate::analysis::poincare::PlanarPoincare;
+use crate::analysis::stability::{analyse, Classification, FloquetOptions, FLOQUET_DT_S};
+use crate::batch::parallel;
+use crate::dynamics::contact::FrictionMode;
 use crate::error::ModelError;
 use crate::math::Real;
-use crate::parallel;
-use crate::params::Params;
+use crate::model::params::Params;
 use crate::planar::{PlanarConfig, PlanarModel};
-use crate::poincare::PlanarPoincare;
-use crate::stability::{analyse, Classification, FloquetOptions, FLOQUET_DT_S};
 use nalgebra::Complex;
 
 /// What to sweep.

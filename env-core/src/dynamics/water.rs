@@ -27,8 +27,8 @@
 //! 2.285 √(r_f/g) later; back to `Dry` when the pad is out of the water.
 
 use crate::math::{cross, dir, dir_perp, Real, Vec2};
-use crate::pad::PadPoints;
-use crate::params::Params;
+use crate::model::pad::PadPoints;
+use crate::model::params::Params;
 
 /// Sample points along each pad.
 pub const SAMPLES: usize = 8;
@@ -351,7 +351,7 @@ impl Water {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::pad::Pad;
+    use crate::model::pad::Pad;
 
     fn still_pad(depth: Real, phi: Real) -> (Water, PadPoints) {
         let params = Params::default();

@@ -1,5 +1,5 @@
 //! The stability verdict on one run of a [`PeriodicSystem`] (paper §IV, docs/model.md §8): a transient
-//! from the system's start, one of the two Floquet estimators of [`crate::floquet`], the
+//! from the system's start, one of the two Floquet estimators of [`crate::analysis::floquet`], the
 //! settling times, and the classification of what the run does — stable limit cycle, unstable
 //! periodic orbit, a stable subharmonic (period k T), bounded non-periodic ("chaotic", as the
 //! paper calls most unstable cases) or diverged.
@@ -32,12 +32,12 @@
 //!   (touchdown, speeding up), so it also is measured from a small perturbation of the fixed
 //!   point, where only the linearised map acts.
 
-use crate::error::ModelError;
-use crate::floquet::{
+use crate::analysis::floquet::{
     lstsq, max_abs, measured_settling, settling_from_multiplier, shooting, ShootingOptions,
 };
+use crate::analysis::poincare::{PeriodicSystem, SectionState};
+use crate::error::ModelError;
 use crate::math::Real;
-use crate::poincare::{PeriodicSystem, SectionState};
 use crate::rng::splitmix64;
 use nalgebra::{Complex, DMatrix};
 

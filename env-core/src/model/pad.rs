@@ -8,7 +8,7 @@
 //! θ_ct = π − θ_leg − θ_e with θ_leg = π + φ).
 
 use crate::math::{cross, dir, perp, Real, Vec2};
-use crate::params::Params;
+use crate::model::params::Params;
 
 /// Constants of one PRBM pad, derived once from [`Params`].
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -8,9 +8,9 @@
 //! Both estimators work on any [`PeriodicSystem`] (the planar robot, the reference oscillator,
 //! later the learned gaits); [`lstsq`] only needs section samples, in any coordinates.
 
+use crate::analysis::poincare::PeriodicSystem;
 use crate::error::ModelError;
 use crate::math::Real;
-use crate::poincare::PeriodicSystem;
 use nalgebra::{Complex, DMatrix, DVector};
 
 /// The paper's settling criterion: deviations below 2 % of their largest value (§IV-B).

@@ -1,16 +1,16 @@
 //! A reference [`PeriodicSystem`] with known answers: the periodically forced Duffing
 //! oscillator ẍ + c ẋ + k x + β x³ = F cos(2π f t). With β = 0 it is linear, and its Floquet
 //! multipliers are the eigenvalues of e^{A T}, A = [[0, 1], [−k, −c]]: the test bench of the
-//! estimators in [`crate::floquet`]. With c < 0 its periodic orbit is unstable; the classic
+//! estimators in [`crate::analysis::floquet`]. With c < 0 its periodic orbit is unstable; the classic
 //! c = 0.3, k = −1, β = 1, F = 0.5, 2π f = 1.2 is chaotic.
 //!
 //! Integrated with the same fixed-step RK4 as the robot, the step dividing the period so that
 //! the sections t = kT fall on steps.
 
+use crate::analysis::poincare::PeriodicSystem;
+use crate::dynamics::integrator::{rk4_step, OdeSystem};
 use crate::error::ModelError;
-use crate::integrator::{rk4_step, OdeSystem};
 use crate::math::Real;
-use crate::poincare::PeriodicSystem;
 use std::f64::consts::TAU;
 
 /// The forced Duffing oscillator (unit mass). Closed state z = [x, ẋ].

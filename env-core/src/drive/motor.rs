@@ -16,7 +16,7 @@
 //! the robot's left, the running direction); the linkage angle is θ2 = −ψ.
 
 use crate::math::Real;
-use crate::params::Params;
+use crate::model::params::Params;
 use std::f64::consts::{PI, TAU};
 
 /// Kinematic cranks: gains and limits of the crank controller, from [`Params`].
@@ -203,7 +203,7 @@ impl DcDrive {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::integrator::{rk4_step, OdeSystem};
+    use crate::dynamics::integrator::{rk4_step, OdeSystem};
 
     /// A kinematic crank: angle and speed under an acceleration held over each step.
     fn advance(angle: &mut Real, speed: &mut Real, accel: Real, dt: Real) {

@@ -12,14 +12,14 @@
 //! - s_max of a frequency is the largest distance per step over the EI values of the sweep.
 //! - Every (EI, frequency) run is independent and runs in parallel; results keep their order.
 
-use crate::cantilever::lifting_length_ratio;
-use crate::contact::FrictionMode;
+use crate::batch::parallel;
+use crate::dynamics::contact::FrictionMode;
 use crate::error::ModelError;
 use crate::math::Real;
-use crate::parallel;
-use crate::params::Params;
+use crate::model::cantilever::lifting_length_ratio;
+use crate::model::params::Params;
+use crate::model::terrain::{Surface, Terrain};
 use crate::planar::{PlanarConfig, PlanarModel};
-use crate::terrain::{Surface, Terrain};
 
 /// Settings of the footpad study.
 #[derive(Debug, Clone, PartialEq)]

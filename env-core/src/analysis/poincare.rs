@@ -8,10 +8,10 @@
 //! T = 1/f, at t = kT. A system whose integration step divides T (the planar model's does)
 //! samples its sections exactly, without interpolation.
 
-use crate::contact::FrictionMode;
+use crate::dynamics::contact::FrictionMode;
 use crate::error::ModelError;
-use crate::linkage::LegKinematics;
 use crate::math::Real;
+use crate::model::linkage::LegKinematics;
 use crate::planar::{PlanarConfig, PlanarModel, STATE_LEN};
 use std::f64::consts::TAU;
 
@@ -25,7 +25,7 @@ pub enum SectionState {
     /// The paper's X = [y ẏ y_i ẏ_i θ_t θ̇_t] (Eq. 16 ff.), where the system has one. For the
     /// planar robot it is a projection of the closed state (it omits ẋ and the second pad), and
     /// at a stroboscopic section y_i − y and ẏ_i − ẏ are constants, so X has rank 4 in
-    /// deviations: a least-squares fit on X is rank deficient (see [`crate::floquet::lstsq`]).
+    /// deviations: a least-squares fit on X is rank deficient (see [`crate::analysis::floquet::lstsq`]).
     Paper,
 }
 
@@ -41,7 +41,7 @@ impl std::str::FromStr for SectionState {
 }
 
 /// A simulated system with a periodic reference phase of period T: the object the Floquet
-/// estimators ([`crate::floquet`]) work on. States are closed states z (see
+/// estimators ([`crate::analysis::floquet`]) work on. States are closed states z (see
 /// [`SectionState::Closed`]) sampled at the section Θ = Θ0.
 pub trait PeriodicSystem {
     /// The reference period T (s).
@@ -257,7 +257,7 @@ impl PeriodicSystem for PlanarPoincare {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::Params;
+    use crate::model::params::Params;
 
     fn system(f: Real) -> PlanarPoincare {
         let model =

@@ -9,7 +9,7 @@
 
 use crate::error::ModelError;
 use crate::math::{cross, Real, Vec2};
-use crate::params::Params;
+use crate::model::params::Params;
 
 /// Geometry of one leg's four-bar (lengths in m).
 #[derive(Debug, Clone, Copy, PartialEq)]

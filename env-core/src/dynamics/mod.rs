@@ -1,0 +1,10 @@
+//! The force laws and the time step both robots share: the visco-elastic ground contact and its
+//! friction laws (Eqs. 8–10, docs/model.md §4), the water-surface forces (Eq. 14,
+//! docs/model.md §5) and the fixed-step integrators (docs/model.md §10).
+
+pub mod contact;
+pub mod integrator;
+pub mod water;
+
+pub use contact::FrictionMode;
+pub use water::{Cavity, Water};
