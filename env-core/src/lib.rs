@@ -50,6 +50,7 @@ pub mod prelude {
     };
     pub use crate::analysis::stability_map::{stability_map, MapCell, MapSpec, StabilityMap};
     pub use crate::batch::{Batch, BatchInfo};
+    pub use crate::drive::Command;
     pub use crate::dynamics::contact::FrictionMode;
     pub use crate::env::{
         EnvConfig, EpisodeEnd, RobotEnv, RobotState, StepInfo, TerrainPreset, ACTION_DIM, OBS_DIM, OBS_NAMES,
@@ -60,5 +61,5 @@ pub mod prelude {
     pub use crate::model::terrain::{Surface, Terrain};
     pub use crate::planar::{PlanarConfig, PlanarModel, PlanarRun, PlanarSummary};
     pub use crate::rng::Rng;
-    pub use crate::spatial::{Command, SpatialModel, SpatialOptions};
+    pub use crate::spatial::{SpatialModel, SpatialOptions};
 }

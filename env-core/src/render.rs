@@ -145,9 +145,9 @@ impl RobotState {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::drive::Command;
     use crate::env::{EnvConfig, RobotEnv, TerrainPreset, OBS_DIM};
     use crate::rng::Rng;
-    use crate::spatial::Command;
 
     fn running_robot() -> (RobotEnv, RobotState) {
         // A control step that does not divide the 0.1 s crank period (no stroboscope).

@@ -7,7 +7,7 @@
 
 use env_core::model::terrain::Surface;
 use env_core::prelude::*;
-use env_core::spatial::{idx, Command, SpatialModel, SpatialOptions, LEGS};
+use env_core::spatial::{idx, SpatialModel, SpatialOptions, LEGS};
 use std::f64::consts::TAU;
 
 fn kinetic(m: &SpatialModel, s: &env_core::spatial::SpatialState) -> f64 {

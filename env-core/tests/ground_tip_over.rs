@@ -5,7 +5,7 @@
 //! (median over the starts of each run's peak) at 7 Hz.
 
 use env_core::prelude::*;
-use env_core::spatial::{Command, SpatialModel, SpatialOptions, LEGS};
+use env_core::spatial::{SpatialModel, SpatialOptions, LEGS};
 use std::f64::consts::TAU;
 
 #[test]

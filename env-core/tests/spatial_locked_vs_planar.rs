@@ -2,7 +2,7 @@
 //! (docs/model.md §1): x(t), height and θ_t(t) agree within 1e-3 relative over 1 s.
 
 use env_core::prelude::*;
-use env_core::spatial::{idx, Command, SpatialModel, SpatialOptions};
+use env_core::spatial::{idx, SpatialModel, SpatialOptions};
 
 fn compare(params: Params, freq_hz: f64) -> (f64, f64, f64) {
     // A step at which both schemes (RK4 for the planar model, Lawson RK4 for the spatial one) have

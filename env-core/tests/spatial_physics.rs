@@ -4,7 +4,7 @@
 //! environment's default physics step.
 
 use env_core::prelude::*;
-use env_core::spatial::{idx, Command, SpatialModel, SpatialOptions, SpatialState};
+use env_core::spatial::{idx, SpatialModel, SpatialOptions, SpatialState};
 use nalgebra::{UnitQuaternion, Vector3};
 
 fn model() -> SpatialModel {

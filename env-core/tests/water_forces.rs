@@ -5,7 +5,7 @@
 
 use env_core::model::terrain::Surface;
 use env_core::prelude::*;
-use env_core::spatial::{idx, Command, ForceSite, SpatialModel, SpatialOptions, LEGS};
+use env_core::spatial::{idx, ForceSite, SpatialModel, SpatialOptions, LEGS};
 use std::f64::consts::PI;
 
 #[test]

@@ -1,7 +1,9 @@
-//! The crank drives (docs/model.md §9.2): the phase controller that makes each crank track a
-//! reference phase, and the two ways a crank follows it — a DC gearmotor, or kinematically as in
-//! the paper.
+//! The crank drives (docs/model.md §9.2): the gait [`Command`] — a running frequency and the
+//! legs' phase offsets — the phase controller that makes each crank track it, and the two ways a
+//! crank follows that controller: a DC gearmotor, or kinematically as in the paper.
 
+pub mod command;
 pub mod motor;
 
+pub use command::Command;
 pub use motor::{DcDrive, MotorState, PhaseController};

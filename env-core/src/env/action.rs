@@ -22,9 +22,9 @@
 //! # Ok::<(), env_core::ModelError>(())
 //! ```
 
+use crate::drive::Command;
 use crate::error::ModelError;
 use crate::math::Real;
-use crate::spatial::Command;
 use std::f64::consts::PI;
 
 /// Length of one action.

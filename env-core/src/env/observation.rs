@@ -26,9 +26,10 @@
 //! is evaluated at the current state. A non-finite entry (which only a diverging state could
 //! produce) is written as 0 and reported, and the robot is then terminated as diverged.
 
+use crate::drive::Command;
 use crate::math::{Real, Vec3};
 use crate::model::terrain::{Surface, Terrain};
-use crate::spatial::{idx, Command, SpatialModel, SpatialState, LEGS};
+use crate::spatial::{idx, SpatialModel, SpatialState, LEGS};
 use std::f64::consts::TAU;
 
 /// Length of one observation.

@@ -33,6 +33,7 @@
 //! randomisation, the model; with randomisation it rebuilds the model, whose parameter
 //! validation allocates a little.
 
+use crate::drive::Command;
 use crate::env::action::command_of;
 use crate::env::config::EnvConfig;
 use crate::env::observation::{write_observation, OBS_DIM};
@@ -41,7 +42,7 @@ use crate::error::ModelError;
 use crate::math::Real;
 use crate::model::terrain::{Surface, Terrain};
 use crate::rng::Rng;
-use crate::spatial::{idx, Command, SpatialModel, SpatialState, LEGS, STATE_LEN};
+use crate::spatial::{idx, SpatialModel, SpatialState, LEGS, STATE_LEN};
 use nalgebra::UnitQuaternion;
 
 /// How an episode ended.
