@@ -1,0 +1,114 @@
+//! The ground under a point of the spatial robot (docs/model.md §4, §9.5): level ground, the
+//! beach that descends under the water next to it at `shore_angle`, or a vertical bank's face;
+//! and the contact force there — Eq. 8's normal force along the surface's normal with the
+//! regularised friction in 3-D. Every ground contact of the robot (feet, tail pad, body
+//! corners) goes through [`Stage::ground_force`].
+
+use super::stage::Stage;
+use crate::dynamics::contact::normal_force;
+use crate::math::{tanh, Real, Vec3};
+use crate::model::terrain::Surface;
+
+impl Stage<'_> {
+    /// Ground force on a point at world `p` moving at `v` (regularised friction in 3-D): the
+    /// level ground, the beach under the water next to it (docs/model.md §9.5) or, when the shore is
+    /// vertical, the bank's face.
+    #[inline]
+    pub(super) fn ground_force(&self, p: Vec3, v: Vec3, stiffness: Real) -> Vec3 {
+        let par = &self.model.params;
+        let depth = -p.z;
+        if depth <= 0.0 {
+            return Vec3::zeros();
+        }
+        let (sin, cos) = self.model.shore_sc;
+        let vertical = cos <= 1e-9;
+        let (normal, penetration) = match self.terrain.locate(p.x) {
+            // The beach: the bed descends from the shoreline (`out` leads from the water into the
+            // ground) at the shore angle; a vertical bank has deep water up to its face.
+            (Surface::Water, edge) => {
+                let Some((dist, out)) = edge.filter(|_| !vertical) else { return Vec3::zeros() };
+                let bed = -dist * sin / cos;
+                if p.z >= bed {
+                    return Vec3::zeros();
+                }
+                (Vec3::new(-out * sin, 0.0, cos), (bed - p.z) * cos)
+            }
+            // Next to water a vertical bank's face: a point below the surface that is closer to
+            // the face than to the top is pushed out through the face (a foot that runs from the
+            // water into the bank meets a wall, not a floor it is already deep in).
+            (Surface::Ground, Some((dist, out))) if vertical && dist < depth => {
+                (Vec3::new(out, 0.0, 0.0), dist)
+            }
+            (Surface::Ground, _) => (Vec3::z(), depth),
+        };
+        let v_n = v.dot(&normal);
+        let f_n = normal_force(penetration, v_n, stiffness, par.contact_b);
+        if f_n <= 0.0 {
+            return Vec3::zeros();
+        }
+        let v_t = v - normal * v_n;
+        let speed = v_t.norm();
+        let f_t = if speed > 0.0 { -par.mu_k * f_n * tanh(speed / par.v_s) / speed } else { 0.0 };
+        normal * f_n + v_t * f_t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::water::Cavity;
+    use crate::model::params::Params;
+    use crate::model::terrain::Terrain;
+    use crate::spatial::{SpatialModel, SpatialOptions, LEGS, PADS};
+    use std::f64::consts::FRAC_PI_2;
+
+    /// A stage with the motors off and every pad dry.
+    fn still<'a>(model: &'a SpatialModel, terrain: &'a Terrain) -> Stage<'a> {
+        Stage { model, terrain, drive: [0.0; LEGS], cavities: [Cavity::Dry; PADS], split: false }
+    }
+
+    #[test]
+    fn a_point_under_water_next_to_a_bank_meets_its_face_not_its_top() {
+        let vertical = Params { shore_angle: FRAC_PI_2, ..Params::default() };
+        let m = SpatialModel::new(vertical, SpatialOptions::default()).unwrap();
+        let terrain = Terrain::from_segments(&[(Surface::Ground, 1.0), (Surface::Water, 2.0)]).unwrap();
+        let stage = still(&m, &terrain);
+        let a = m.params().contact_a;
+        // 2 mm into the bank, 20 mm below its top: pushed back out toward the water.
+        let f = stage.ground_force(Vec3::new(0.998, 0.0, -0.02), Vec3::zeros(), a);
+        assert!((f.x - a * 0.002f64.powi(3)).abs() < 1e-9 && f.z == 0.0, "{f:?}");
+        // Over water there is no ground at all; far from the bank the top holds as before.
+        assert_eq!(stage.ground_force(Vec3::new(1.01, 0.0, -0.02), Vec3::zeros(), a), Vec3::zeros());
+        let top = stage.ground_force(Vec3::new(0.5, 0.0, -0.001), Vec3::zeros(), a);
+        assert!((top.z - a * 1e-9).abs() < 1e-9 && top.x == 0.0);
+    }
+
+    #[test]
+    fn a_point_over_a_beach_meets_the_bed_along_its_normal() {
+        let p = Params { shore_angle: 20f64.to_radians(), ..Params::default() };
+        let (sin, cos) = p.shore_angle.sin_cos();
+        let m = SpatialModel::new(p, SpatialOptions::default()).unwrap();
+        let terrain =
+            Terrain::from_segments(&[(Surface::Ground, 1.0), (Surface::Water, 2.0), (Surface::Ground, 1.0)])
+                .unwrap();
+        let stage = still(&m, &terrain);
+        let a = m.params().contact_a;
+        // 0.1 m from the first shore the bed is 0.1 tan 20° deep; 2 mm (vertically) below it the
+        // point is 2 cos 20° mm into the bed, pushed along the bed's normal, which leans back
+        // toward the shore.
+        let bed = -0.1 * sin / cos;
+        let f = stage.ground_force(Vec3::new(1.1, 0.0, bed - 0.002), Vec3::zeros(), a);
+        let f_n = a * (0.002 * cos).powi(3);
+        assert!((f - Vec3::new(sin, 0.0, cos) * f_n).norm() < 1e-9 * f_n, "{f:?}");
+        // Above the bed, the water alone; near the far shore the bed leans the other way.
+        assert_eq!(stage.ground_force(Vec3::new(1.1, 0.0, bed + 0.001), Vec3::zeros(), a), Vec3::zeros());
+        let far = stage.ground_force(Vec3::new(2.9, 0.0, bed - 0.002), Vec3::zeros(), a);
+        assert!((far - Vec3::new(-sin, 0.0, cos) * f_n).norm() < 1e-9 * f_n, "{far:?}");
+        // Sliding along the bed: friction in its plane, against the motion.
+        let v = Vec3::new(cos, 0.0, -sin); // down the slope
+        let f = stage.ground_force(Vec3::new(1.1, 0.0, bed - 0.002), v, a);
+        assert!(f.dot(&v) < 0.0 && (f.dot(&Vec3::new(sin, 0.0, cos)) - f_n).abs() < 1e-9);
+        // Far out the water is deeper than any leg reaches: nothing below the surface.
+        assert_eq!(stage.ground_force(Vec3::new(2.0, 0.0, -0.1), Vec3::zeros(), a), Vec3::zeros());
+    }
+}
