@@ -1,7 +1,7 @@
 //! Ground contact (Eq. 8, docs/model.md §4): the visco-elastic normal force on a contact point and the
 //! friction laws (Eqs. 9–10 stick/slip, or a regularised Coulomb law).
 
-use crate::math::Real;
+use crate::math::{tanh, Real, Vec3};
 
 /// Normal force of Eq. 8 read dissipatively (docs/model.md §4): F_n = max(0, a δ³ (1 − b v_y)) for a
 /// point at penetration δ = −y > 0 moving vertically at `v_y` (m/s, up positive).
@@ -27,6 +27,16 @@ pub fn normal_energy(delta: Real, a: Real) -> Real {
 #[inline]
 pub fn regularized_friction(f_n: Real, v_t: Real, mu_k: Real, v_s: Real) -> Real {
     -mu_k * f_n * (v_t / v_s).tanh()
+}
+
+/// Regularised Coulomb friction in the surface's plane (docs/model.md §4, spatial robot):
+/// 𝐅_t = −μ_k F_n tanh(|𝐯_t|/v_s) 𝐯_t/|𝐯_t| for the tangential velocity `v_t` (m/s); zero when
+/// the point does not slide.
+#[inline]
+pub fn regularized_friction_3d(f_n: Real, v_t: Vec3, mu_k: Real, v_s: Real) -> Vec3 {
+    let speed = v_t.norm();
+    let f_t = if speed > 0.0 { -mu_k * f_n * tanh(speed / v_s) / speed } else { 0.0 };
+    v_t * f_t
 }
 
 /// Which friction law the ground applies.
@@ -112,5 +122,14 @@ mod tests {
         assert!(regularized_friction(1.0, 0.1, 0.6, 0.01) < 0.0);
         assert!(regularized_friction(1.0, -0.1, 0.6, 0.01) > 0.0);
         assert!(regularized_friction(1.0, 100.0, 0.6, 0.01).abs() <= 0.6);
+    }
+
+    #[test]
+    fn friction_in_the_plane_opposes_sliding_along_it() {
+        let v = Vec3::new(0.03, -0.04, 0.0);
+        let f = regularized_friction_3d(2.0, v, 0.6, 0.01);
+        assert!((f.normalize() + v.normalize()).norm() < 1e-12, "{f:?}");
+        assert!((f.norm() - 0.6 * 2.0 * (5.0f64).tanh()).abs() < 1e-12);
+        assert_eq!(regularized_friction_3d(2.0, Vec3::zeros(), 0.6, 0.01), Vec3::zeros());
     }
 }

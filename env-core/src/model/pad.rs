@@ -96,13 +96,21 @@ impl Pad {
     #[inline]
     pub fn angular_accel(&self, phi: Real, theta_t: Real, dtheta_t: Real, f_tip: Vec2) -> Real {
         let e = dir(phi + theta_t);
-        let contact = self.gamma * self.r_l * cross(e, f_tip);
+        let contact = self.tip_moment(e, f_tip);
         let weight = -self.weight_moment * e.x;
         let torque = -self.k_t * theta_t - self.k_d * dtheta_t
             + contact
             + weight
             + self.fold_torque(theta_t, dtheta_t);
         torque / self.inertia_eff
+    }
+
+    /// Moment about Q (N m) of a force `f` (N) at the tip, for the deflected pad direction
+    /// `e` = e(φ + θ_t): Eq. 11's contact term [(T − Q) × F]_z = γ r_l [e × F]_z — how a ground
+    /// force at the tip bends the pad in both robots.
+    #[inline]
+    pub fn tip_moment(&self, e: Vec2, f: Vec2) -> Real {
+        self.gamma * self.r_l * cross(e, f)
     }
 
     /// The exact flow over `tau` seconds of the pad's linear part, θ̈_t = −(K_t θ_t + K_d θ̇_t)/𝓘:

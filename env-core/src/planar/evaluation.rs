@@ -4,10 +4,11 @@
 //! water, Eq. 14's forces on the pad (docs/model.md §5), the pad equation (Eq. 11) and the body's
 //! M ẍ = Σ F_x, M ÿ = Σ F_y − M g with M = m_r + 4γm.
 
-use super::model::{PlanarModel, LEGS_PER_PAIR, PAIRS, POINTS, STATE_LEN, TIP};
+use super::model::{PlanarModel, LEGS_PER_PAIR, PAIRS, STATE_LEN};
 use super::stick_slip::{Stick, StickStates};
-use crate::dynamics::contact::{normal_force, regularized_friction, FrictionMode};
+use crate::dynamics::contact::{regularized_friction, FrictionMode};
 use crate::dynamics::integrator::OdeSystem;
+use crate::dynamics::leg_contact::{contact_points, point_force, point_stiffness, POINTS, TIP};
 use crate::dynamics::water::Cavity;
 use crate::math::{Real, Vec2};
 use crate::model::linkage::LegKinematics;
@@ -94,6 +95,7 @@ impl Stepper<'_> {
         let mut c_tip = [0.0; PAIRS];
         let mut phis = [0.0; PAIRS];
         let mut water_torque = [0.0; PAIRS];
+        let stiffness = point_stiffness(p);
 
         for j in 0..PAIRS {
             let k = self.kinematics(j, t);
@@ -101,7 +103,7 @@ impl Stepper<'_> {
             let (theta, dtheta) = (x[4 + 2 * j], x[5 + 2 * j]);
             let dphi = -w * k.dphi;
             let pts = pad.points(hip + k.p, v_body - k.dp * w, k.phi, dphi, theta, dtheta);
-            let points = [pts.t, pts.q, pts.p];
+            let points = contact_points(&pts);
             if m.terrain.surface_at(pts.p.0.x) == Surface::Water {
                 // Over water (docs/model.md §5): no ground contact; drag, support and slap on the pad.
                 let wf = m.water.pad_force(&pts, k.phi, dphi, theta, dtheta, self.cavities[j]);
@@ -120,14 +122,8 @@ impl Stepper<'_> {
                 if out.over_water[j] {
                     continue;
                 }
-                let stiffness = if i == TIP { p.contact_a } else { p.contact_a * p.joint_contact };
-                let f_n = normal_force(-pos.y, vel.y, stiffness, p.contact_b);
-                normal[j][i] = f_n;
-                if f_n <= 0.0 {
-                    continue;
-                }
-                out.touching[j][i] = true;
-                tangential[j][i] = match m.friction {
+                // The ground is the line y = 0: penetration −y, normal speed ẏ, sliding speed ẋ.
+                let friction = |f_n: Real| match m.friction {
                     FrictionMode::Regularized => regularized_friction(f_n, vel.x, p.mu_k, p.v_s),
                     FrictionMode::Paper => match self.sticks[j][i] {
                         Stick::Stuck { .. } => {
@@ -138,6 +134,12 @@ impl Stepper<'_> {
                         Stick::Free => -p.mu_k * f_n * vel.x.signum(),
                     },
                 };
+                let Some((f_n, f_t)) = point_force(-pos.y, vel.y, stiffness[i], p.contact_b, friction) else {
+                    continue;
+                };
+                normal[j][i] = f_n;
+                out.touching[j][i] = true;
+                tangential[j][i] = f_t;
             }
             if m.friction == FrictionMode::Paper {
                 // Relative accelerations (Eq. 10's terms): P̈ = ω² P″, φ̈ = ω² φ″.

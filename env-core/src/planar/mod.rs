@@ -10,5 +10,5 @@ mod model;
 mod recorder;
 mod stick_slip;
 
-pub use model::{PlanarConfig, PlanarModel, LEGS_PER_PAIR, PAIRS, POINTS, STATE_LEN};
+pub use model::{PlanarConfig, PlanarModel, LEGS_PER_PAIR, PAIRS, STATE_LEN};
 pub use recorder::{steady_state_index, PlanarRun, PlanarSummary};

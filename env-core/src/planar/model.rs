@@ -26,6 +26,7 @@ use super::recorder::{PlanarRun, Recorder};
 use super::stick_slip::{update_sticks, Stick};
 use crate::dynamics::contact::FrictionMode;
 use crate::dynamics::integrator::rk4_step_with_k1;
+use crate::dynamics::leg_contact::POINTS;
 use crate::dynamics::water::{Cavity, Water};
 use crate::error::ModelError;
 use crate::math::{Real, Vec2};
@@ -40,13 +41,8 @@ use std::f64::consts::{PI, TAU};
 pub const PAIRS: usize = 2;
 /// Legs per pair: the pair's forces on the body are this many times one leg's.
 pub const LEGS_PER_PAIR: Real = 2.0;
-/// Contact points per leg: tip T, pseudo-pivot Q, joint P.
-pub const POINTS: usize = 3;
 /// Length of the state vector [x, y, ẋ, ẏ, θ_t,0, θ̇_t,0, θ_t,1, θ̇_t,1].
 pub const STATE_LEN: usize = 4 + 2 * PAIRS;
-
-/// Index of the tip among a leg's contact points.
-pub(super) const TIP: usize = 0;
 
 /// Run options of the planar model.
 #[derive(Debug, Clone, PartialEq)]

@@ -4,8 +4,9 @@
 //! state by the paper's 2 % rule of §IV-B), collected step by step by the run loop's recorder.
 
 use super::evaluation::Eval;
-use super::model::{PlanarConfig, PlanarModel, LEGS_PER_PAIR, PAIRS, POINTS, STATE_LEN, TIP};
+use super::model::{PlanarConfig, PlanarModel, LEGS_PER_PAIR, PAIRS, STATE_LEN};
 use crate::dynamics::contact::normal_energy;
+use crate::dynamics::leg_contact::{point_stiffness, POINTS};
 use crate::math::{Real, Vec2};
 use std::f64::consts::{PI, TAU};
 
@@ -108,6 +109,7 @@ impl Recorder {
     /// which ends the run.
     pub(super) fn push(&mut self, model: &PlanarModel, t: Real, x: &[Real; STATE_LEN], ev: &Eval) -> bool {
         let p = &model.params;
+        let stiffness = point_stiffness(p);
         let pad = &model.pad;
         let mut e = 0.5 * model.mass * (x[2] * x[2] + x[3] * x[3]) + model.mass * p.gravity * x[1];
         for j in 0..PAIRS {
@@ -117,10 +119,7 @@ impl Recorder {
                 + pad.weight_potential(ev.phi[j], th)
                 + (0..POINTS)
                     .filter(|_| !ev.over_water[j])
-                    .map(|i| {
-                        let a = if i == TIP { p.contact_a } else { p.contact_a * p.joint_contact };
-                        normal_energy(-ev.point_y[j][i], a)
-                    })
+                    .map(|i| normal_energy(-ev.point_y[j][i], stiffness[i]))
                     .sum::<Real>();
             e += LEGS_PER_PAIR * pad_e;
         }

@@ -3,7 +3,8 @@
 //! forces within the static cone μ_s F_n, and the state transitions from one step to the next.
 
 use super::evaluation::{Eval, Stepper};
-use super::model::{LEGS_PER_PAIR, PAIRS, POINTS, TIP};
+use super::model::{LEGS_PER_PAIR, PAIRS};
+use crate::dynamics::leg_contact::{POINTS, TIP};
 use crate::math::{Real, Vec2};
 
 /// Contact state of one point in the `paper` friction mode (docs/model.md §4).

@@ -1,12 +1,14 @@
 //! The ground under a point of the spatial robot (docs/model.md §4, §9.5): level ground, the
 //! beach that descends under the water next to it at `shore_angle`, or a vertical bank's face;
 //! and the contact force there — Eq. 8's normal force along the surface's normal with the
-//! regularised friction in 3-D. Every ground contact of the robot (feet, tail pad, body
-//! corners) goes through [`Stage::ground_force`].
+//! regularised friction in 3-D, through the per-point contact both robots share
+//! ([`crate::dynamics::leg_contact::point_force`]). Every ground contact of the robot (feet,
+//! tail pad, body corners) goes through [`Stage::ground_force`].
 
 use super::stage::Stage;
-use crate::dynamics::contact::normal_force;
-use crate::math::{tanh, Real, Vec3};
+use crate::dynamics::contact::regularized_friction_3d;
+use crate::dynamics::leg_contact::point_force;
+use crate::math::{Real, Vec3};
 use crate::model::terrain::Surface;
 
 impl Stage<'_> {
@@ -42,14 +44,11 @@ impl Stage<'_> {
             (Surface::Ground, _) => (Vec3::z(), depth),
         };
         let v_n = v.dot(&normal);
-        let f_n = normal_force(penetration, v_n, stiffness, par.contact_b);
-        if f_n <= 0.0 {
-            return Vec3::zeros();
+        let friction = |f_n| regularized_friction_3d(f_n, v - normal * v_n, par.mu_k, par.v_s);
+        match point_force(penetration, v_n, stiffness, par.contact_b, friction) {
+            Some((f_n, f_t)) => normal * f_n + f_t,
+            None => Vec3::zeros(),
         }
-        let v_t = v - normal * v_n;
-        let speed = v_t.norm();
-        let f_t = if speed > 0.0 { -par.mu_k * f_n * tanh(speed / par.v_s) / speed } else { 0.0 };
-        normal * f_n + v_t * f_t
     }
 }
 

@@ -34,6 +34,7 @@ use super::state::{idx, SpatialState, LEGS, MAX_SPEED, MAX_SPIN, PADS, STATE_LEN
 use crate::drive::motor::{DcDrive, PhaseController};
 use crate::drive::Command;
 use crate::dynamics::integrator::lawson_rk4_step_with_k1;
+use crate::dynamics::leg_contact::contact_points;
 use crate::dynamics::water::{Cavity, Water};
 use crate::error::ModelError;
 use crate::math::{Real, Vec2, Vec3};
@@ -267,7 +268,7 @@ impl SpatialModel {
         for leg in 0..LEGS {
             let k = self.linkage.eval(-angles[leg])?;
             let pts = self.pad.points(k.p, Vec2::zeros(), k.phi, 0.0, theta[leg], 0.0);
-            for (p2, _) in [pts.t, pts.q, pts.p] {
+            for (p2, _) in contact_points(&pts) {
                 lowest = lowest.min(self.hips[leg].z + p2.y);
             }
         }

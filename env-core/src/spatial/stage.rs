@@ -10,6 +10,7 @@ use super::model::{SpatialModel, StepReport};
 use super::state::{idx, LEGS, PADS, STATE_LEN};
 use crate::drive::motor::MotorState;
 use crate::dynamics::integrator::OdeSystem;
+use crate::dynamics::leg_contact::{point_stiffness, TIP};
 use crate::dynamics::water::Cavity;
 use crate::math::{cross, perp, rotate, Quat, Real, Vec2, Vec3};
 use crate::model::terrain::{Surface, Terrain};
@@ -171,10 +172,10 @@ impl Stage<'_> {
                 let edge = par.pad_edge_contact * par.r_f;
                 let on_pad: &[Real] = if edge > 0.0 { &[-edge, edge] } else { &[0.0] };
                 let share = 1.0 / on_pad.len() as Real;
-                let a_joint = par.contact_a * par.joint_contact;
+                let [a_tip, a_pivot, a_joint] = point_stiffness(par);
                 let points = [
-                    (pts.t, jac.t.1, share * par.contact_a, on_pad),
-                    (pts.q, jac.q.1, share * a_joint, on_pad),
+                    (pts.t, jac.t.1, share * a_tip, on_pad),
+                    (pts.q, jac.q.1, share * a_pivot, on_pad),
                     (pts.p, jac.p.1, a_joint, &[0.0][..]),
                 ];
                 for (i, &((p2, v2), j2, stiffness, offsets)) in points.iter().enumerate() {
@@ -192,7 +193,7 @@ impl Stage<'_> {
                         apply(sink, (ForceSite::Leg(leg), surface), f_b, r_b, &mut force, &mut torque);
                         let f2 = Vec2::new(f_b.x, f_b.z);
                         crank_torque += f2.dot(&j2);
-                        if i == 0 {
+                        if i == TIP {
                             f_tip_leg += f2;
                         }
                     }
@@ -342,7 +343,7 @@ impl Stage<'_> {
             let e = e1;
             let weight = pad.gamma * par.pad_mass * par.r_c * cross(e, Vec2::new(g_body.x, g_body.z));
             let moment = -pad.k_t * theta - pad.k_d * dtheta
-                + pad.gamma * pad.r_l * cross(e, f_tip_leg)
+                + pad.tip_moment(e, f_tip_leg)
                 + extra_pad_torque
                 + weight
                 + pad.fold_torque(theta, dtheta);
