@@ -5,13 +5,22 @@
 //! ([`crate::dynamics::leg_contact::point_force`]). Every ground contact of the robot (feet,
 //! tail pad, body corners) goes through [`Stage::ground_force`].
 
-use super::stage::Stage;
+use super::stage::{Frame, Stage};
 use crate::dynamics::contact::regularized_friction_3d;
 use crate::dynamics::leg_contact::point_force;
 use crate::math::{Real, Vec3};
 use crate::model::terrain::Surface;
 
 impl Stage<'_> {
+    /// Ground force on body point `r_b` moving at `v_b` (both body frame), in the body frame
+    /// (regularised friction needs the world velocity).
+    #[inline]
+    pub(super) fn ground_on(&self, frame: &Frame, r_b: Vec3, v_b: Vec3, stiffness: Real) -> Vec3 {
+        // The contact needs the point's world x and height only.
+        let p_w = Vec3::new(frame.world_x(r_b), 0.0, frame.height(r_b));
+        frame.rot_t * self.ground_force(p_w, frame.rot * v_b, stiffness)
+    }
+
     /// Ground force on a point at world `p` moving at `v` (regularised friction in 3-D): the
     /// level ground, the beach under the water next to it (docs/model.md §9.5) or, when the shore is
     /// vertical, the bank's face.
