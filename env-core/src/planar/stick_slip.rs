@@ -46,14 +46,19 @@ impl Stepper<'_> {
         let beta = p.stick_rate;
         let mut f_other = force_free.x; // non-stick horizontal force on the body
         loop {
-            let idx: Vec<(usize, usize)> = (0..PAIRS)
-                .flat_map(|j| (0..POINTS).map(move |i| (j, i)))
-                .filter(|&(j, i)| stuck[j][i])
-                .collect();
-            let n = idx.len();
+            // The stuck points (pair, point), in order, on the stack: the solve allocates nothing.
+            let mut slots = [(0, 0); N];
+            let mut n = 0;
+            for (j, i) in (0..PAIRS).flat_map(|j| (0..POINTS).map(move |i| (j, i))) {
+                if stuck[j][i] {
+                    slots[n] = (j, i);
+                    n += 1;
+                }
+            }
             if n == 0 {
                 return;
             }
+            let idx = &slots[..n];
             let mut a = [[0.0; N]; N];
             let mut rhs = [0.0; N];
             for (r, &(j, i)) in idx.iter().enumerate() {
