@@ -12,6 +12,13 @@
 //!
 //! Units are SI everywhere. Frames: x forward (running direction), y up in the planar model.
 //!
+//! The crate is grouped by concept: [`model`] (what the robots are built from: parameters,
+//! linkage, pad, terrain), [`drive`] (the gait command and the crank drives), [`dynamics`] (the
+//! force laws, the leg contact and the integrators both robots share), [`planar`] and
+//! [`spatial`] (the two robots), [`analysis`] (the paper's footpad and stability analyses),
+//! [`env`](mod@env) and [`batch`] (the RL environment, N robots in parallel) and [`render`] (what a
+//! viewer draws); [`prelude`] holds the names most users need.
+//!
 //! ```
 //! use env_core::prelude::*;
 //!

@@ -1,9 +1,9 @@
-//! The stability map of the planar robot (paper Fig. 13): every cell of a sweep over footpad
-//! stiffness EI × joint damping K_d × running frequency is analysed by [`analyse`] and keeps
-//! its multipliers and class. Cells run in parallel on rayon (the `parallel` feature, through
-//! [`crate::batch::parallel`]) and are
-//! independent, each seeded with `options.seed` + its index, so the map is bit-identical
-//! whatever the thread count, and identical without the feature.
+//! The stability map of the planar robot (paper Fig. 13, §IV; docs/model.md §8): every cell of a
+//! sweep over footpad stiffness EI × joint damping K_d × running frequency is analysed by
+//! [`analyse`] and keeps its multipliers and class. Cells run in parallel on rayon (the
+//! `parallel` feature, through [`crate::batch::parallel`]) and are independent, each seeded
+//! with `options.seed` + its index, so the map is bit-identical whatever the thread count, and
+//! identical without the feature.
 
 use crate::analysis::poincare::PlanarPoincare;
 use crate::analysis::stability::{analyse, Classification, FloquetOptions, FLOQUET_DT_S};

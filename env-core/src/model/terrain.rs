@@ -1,7 +1,8 @@
 //! The terrain: segments along x of level ground or water, both with their surface at height 0
 //! (y = 0 in the planar model, z = 0 in the spatial one). Owns the description (`ground`,
 //! `water`, or a list of `(kind, length)` segments starting at x = 0) and the queries the models
-//! make: the surface under a point, and the distance to the next transition and its kind.
+//! make: the surface under a point, and the distance to the next transition and its kind (from
+//! which the spatial robot builds its beaches, docs/model.md §9.5).
 //!
 //! Before the first segment the first kind extends to −∞; after the last, the last kind extends
 //! to +∞ (a track's "end" is [`Terrain::length`]).
