@@ -29,7 +29,7 @@
 //!   planar model.
 
 use super::forces::AppliedForce;
-use super::stage::Stage;
+use super::stage::{Eval, Stage};
 use super::state::{idx, SpatialState, LEGS, MAX_SPEED, MAX_SPIN, PADS, STATE_LEN};
 use crate::drive::motor::{DcDrive, PhaseController};
 use crate::drive::Command;
@@ -337,7 +337,8 @@ impl SpatialModel {
             cavities: state.cavities,
             split: true,
         };
-        let ev = stage.eval(state.t, &state.x);
+        let mut ev = Eval::default();
+        stage.eval_into::<(), true>(state.t, &state.x, &mut (), &mut ev);
         let mut changed = false;
         for (pad, (cavity, &wet)) in stage.cavities.iter_mut().zip(&ev.wet).enumerate() {
             // A pad found wet at the step's start entered during the step before: date the entry
@@ -354,7 +355,8 @@ impl SpatialModel {
         // counts as open and an open one seals at its exact time (`Cavity::is_open_at`) — so
         // the evaluation above stands (checked in debug builds, which the tests use).
         if cfg!(debug_assertions) && changed {
-            let again = stage.eval(state.t, &state.x);
+            let mut again = Eval::default();
+            stage.eval_into::<(), true>(state.t, &state.x, &mut (), &mut again);
             debug_assert!(
                 again.deriv == ev.deriv,
                 "a cavity transition changed the forces at t = {}",
@@ -416,7 +418,7 @@ impl SpatialModel {
             split: false,
         };
         let mut forces = Vec::new();
-        stage.eval_with::<_, true>(state.t, &state.x, &mut forces);
+        stage.eval_into::<_, true>(state.t, &state.x, &mut forces, &mut Eval::default());
         forces
     }
 

@@ -63,7 +63,9 @@ impl Default for Eval {
 impl OdeSystem<STATE_LEN> for Stage<'_> {
     fn derivative(&self, t: Real, x: &[Real; STATE_LEN]) -> [Real; STATE_LEN] {
         // The inner stages need no report (crank torques, lift, contact flags).
-        self.eval_with::<(), false>(t, x, &mut ()).deriv
+        let mut out = Eval::default();
+        self.eval_into::<(), false>(t, x, &mut (), &mut out);
+        out.deriv
     }
 }
 
@@ -133,19 +135,18 @@ impl Wrench {
 }
 
 impl Stage<'_> {
-    #[inline]
-    pub(super) fn eval(&self, t: Real, x: &[Real; STATE_LEN]) -> Eval {
-        self.eval_with::<(), true>(t, x, &mut ())
-    }
-
-    /// The derivative at (`t`, `x`), handing every force to `sink`.
-    /// Without `REPORT` the report (crank torques, lift, contacts, surfaces) is left empty.
-    pub(super) fn eval_with<S: ForceSink, const REPORT: bool>(
+    /// The derivative at (`t`, `x`) into `out`, which must be fresh ([`Eval::default`]: the
+    /// parts add to it), handing every force to `sink`. Without `REPORT` the report (crank
+    /// torques, lift, contacts, surfaces) is left empty. The caller owns `out`, so the evaluation
+    /// writes it in place instead of copying a returned one out, four times a step.
+    #[inline(always)]
+    pub(super) fn eval_into<S: ForceSink, const REPORT: bool>(
         &self,
         t: Real,
         x: &[Real; STATE_LEN],
         sink: &mut S,
-    ) -> Eval {
+        out: &mut Eval,
+    ) {
         let m = self.model;
         let par = &m.params;
         let pos = Vec3::new(x[0], x[1], x[2]);
@@ -160,22 +161,20 @@ impl Stage<'_> {
         let row_z = Vec3::new(rot[(2, 0)], rot[(2, 1)], rot[(2, 2)]);
         let frame = Frame { pos, rot, rot_t, vel_b, omega, row_x, row_z, g_body };
 
-        let mut out = Eval::default();
         let mut wrench = Wrench { force: Vec3::zeros(), torque: Vec3::zeros() };
         let has_ground = self.terrain.segments().iter().any(|seg| seg.surface == Surface::Ground);
         let (mut electrical, mut drawn_abs) = (0.0, 0.0);
         for leg in 0..LEGS {
-            let (power, mech) =
-                self.leg::<S, REPORT>(t, x, leg, has_ground, &frame, &mut wrench, &mut out, sink);
+            let (power, mech) = self.leg::<S, REPORT>(t, x, leg, has_ground, &frame, &mut wrench, out, sink);
             electrical += power;
             drawn_abs += mech.abs();
         }
         out.deriv[idx::ENERGY] = electrical;
         out.deriv[idx::ENERGY + 1] = if m.options.kinematic_cranks { drawn_abs } else { electrical.max(0.0) };
         if m.options.tail {
-            self.tail::<S, REPORT>(t, &frame, &mut wrench, &mut out, sink);
+            self.tail::<S, REPORT>(t, &frame, &mut wrench, out, sink);
         }
-        self.body::<S, REPORT>(has_ground, &frame, &mut wrench, &mut out, sink);
+        self.body::<S, REPORT>(has_ground, &frame, &mut wrench, out, sink);
         let force = rot * wrench.force; // world
         let torque = wrench.torque;
 
@@ -203,6 +202,5 @@ impl Stage<'_> {
             out.deriv[11] = domega.y;
             out.deriv[12] = domega.z;
         }
-        out
     }
 }
