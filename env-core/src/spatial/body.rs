@@ -11,7 +11,7 @@ use crate::model::terrain::Surface;
 impl Stage<'_> {
     /// The ground and water on the body box (into `wrench`); its depth and whether it has sunk
     /// into `out`'s report.
-    #[inline]
+    #[inline(always)]
     pub(super) fn body<S: ForceSink, const REPORT: bool>(
         &self,
         has_ground: bool,

@@ -16,7 +16,7 @@ impl Stage<'_> {
     /// wet: on the body (into `wrench`), on its pad and crank (into `load`); it marks the pad wet
     /// and adds to the lift in `out`.
     #[allow(clippy::too_many_arguments)]
-    #[inline]
+    #[inline(always)]
     pub(super) fn leg_water<S: ForceSink, const REPORT: bool>(
         &self,
         t: Real,

@@ -77,7 +77,7 @@ impl Stage<'_> {
     /// energy rates (into `out`); returns the motor's electrical power and the mechanical power
     /// into the leg (W).
     #[allow(clippy::too_many_arguments)]
-    #[inline]
+    #[inline(always)]
     pub(super) fn leg<S: ForceSink, const REPORT: bool>(
         &self,
         t: Real,
@@ -170,7 +170,7 @@ impl Stage<'_> {
     }
 
     /// The ground on the leg's contact points (docs/model.md §4 "Contact points").
-    #[inline]
+    #[inline(always)]
     fn leg_ground<S: ForceSink, const REPORT: bool>(
         &self,
         pose: &LegPose,

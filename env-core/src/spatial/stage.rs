@@ -138,7 +138,9 @@ impl Stage<'_> {
     /// The derivative at (`t`, `x`) into `out`, which must be fresh ([`Eval::default`]: the
     /// parts add to it), handing every force to `sink`. Without `REPORT` the report (crank
     /// torques, lift, contacts, surfaces) is left empty. The caller owns `out`, so the evaluation
-    /// writes it in place instead of copying a returned one out, four times a step.
+    /// writes it in place instead of copying a returned one out, four times a step. It and its
+    /// parts (legs, leg water, tail, body) are `#[inline(always)]`: each physics step compiles
+    /// to the one function body the evaluation was written as before it was split into files.
     #[inline(always)]
     pub(super) fn eval_into<S: ForceSink, const REPORT: bool>(
         &self,
