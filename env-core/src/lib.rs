@@ -12,6 +12,13 @@
 //!
 //! Units are SI everywhere. Frames: x forward (running direction), y up in the planar model.
 //!
+//! The crate is grouped by concept: [`model`] (what the robots are built from: parameters,
+//! linkage, pad, terrain), [`drive`] (the gait command and the crank drives), [`dynamics`] (the
+//! force laws, the leg contact and the integrators both robots share), [`planar`] and
+//! [`spatial`] (the two robots), [`analysis`] (the paper's footpad and stability analyses),
+//! [`env`](mod@env) and [`batch`] (the RL environment, N robots in parallel) and [`render`] (what a
+//! viewer draws); [`prelude`] holds the names most users need.
+//!
 //! ```
 //! use env_core::prelude::*;
 //!
@@ -23,50 +30,43 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod analysis;
 pub mod batch;
-pub mod cantilever;
-pub mod contact;
+pub mod drive;
+pub mod dynamics;
 pub mod env;
 pub mod error;
-pub mod floquet;
-pub mod footpad;
-pub mod integrator;
-pub mod linkage;
 pub mod math;
-pub mod motor;
-pub mod oscillator;
-pub mod pad;
-pub mod parallel;
-pub mod params;
+pub mod model;
 pub mod planar;
-pub mod poincare;
 pub mod render;
 pub mod rng;
 pub mod spatial;
-pub mod stability;
-pub mod stability_map;
-pub mod terrain;
-pub mod water;
 
 pub use error::ModelError;
 
 /// The names most users need, in one import.
 pub mod prelude {
+    pub use crate::analysis::floquet::{
+        lstsq, map_jacobian, shooting, LstsqFit, ShootingFit, ShootingOptions,
+    };
+    pub use crate::analysis::oscillator::ForcedOscillator;
+    pub use crate::analysis::poincare::{PeriodicSystem, PlanarPoincare, SectionState};
+    pub use crate::analysis::stability::{
+        analyse, Classification, FloquetAnalysis, FloquetOptions, Method, Samples,
+    };
+    pub use crate::analysis::stability_map::{stability_map, MapCell, MapSpec, StabilityMap};
     pub use crate::batch::{Batch, BatchInfo};
-    pub use crate::contact::FrictionMode;
+    pub use crate::drive::Command;
+    pub use crate::dynamics::contact::FrictionMode;
     pub use crate::env::{
         EnvConfig, EpisodeEnd, RobotEnv, RobotState, StepInfo, TerrainPreset, ACTION_DIM, OBS_DIM, OBS_NAMES,
     };
     pub use crate::error::ModelError;
-    pub use crate::floquet::{lstsq, map_jacobian, shooting, LstsqFit, ShootingFit, ShootingOptions};
-    pub use crate::linkage::{LegKinematics, Linkage};
-    pub use crate::oscillator::ForcedOscillator;
-    pub use crate::params::Params;
+    pub use crate::model::linkage::{LegKinematics, Linkage};
+    pub use crate::model::params::Params;
+    pub use crate::model::terrain::{Surface, Terrain};
     pub use crate::planar::{PlanarConfig, PlanarModel, PlanarRun, PlanarSummary};
-    pub use crate::poincare::{PeriodicSystem, PlanarPoincare, SectionState};
     pub use crate::rng::Rng;
-    pub use crate::spatial::{Command, SpatialModel, SpatialOptions};
-    pub use crate::stability::{analyse, Classification, FloquetAnalysis, FloquetOptions, Method, Samples};
-    pub use crate::stability_map::{stability_map, MapCell, MapSpec, StabilityMap};
-    pub use crate::terrain::{Surface, Terrain};
+    pub use crate::spatial::{SpatialModel, SpatialOptions};
 }

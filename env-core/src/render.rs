@@ -8,12 +8,12 @@
 //! ([`SpatialModel::applied_forces`]); [`RenderState::resultant`] sums them per part and
 //! surface at their magnitude-weighted centre, one arrow per leg, tail or body.
 
+use crate::dynamics::water::Cavity;
 use crate::env::RobotState;
 use crate::error::ModelError;
 use crate::math::{Real, Vec2, Vec3};
+use crate::model::terrain::{Surface, Terrain};
 use crate::spatial::{idx, AppliedForce, ForceSite, SpatialModel, SpatialState, LEGS};
-use crate::terrain::{Surface, Terrain};
-use crate::water::Cavity;
 
 /// One leg's geometry, world frame (m).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -145,9 +145,9 @@ impl RobotState {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::drive::Command;
     use crate::env::{EnvConfig, RobotEnv, TerrainPreset, OBS_DIM};
     use crate::rng::Rng;
-    use crate::spatial::Command;
 
     fn running_robot() -> (RobotEnv, RobotState) {
         // A control step that does not divide the 0.1 s crank period (no stroboscope).

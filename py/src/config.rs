@@ -8,7 +8,7 @@
 
 use crate::errors::to_py;
 use env_core::env::{config_keys, EnvConfig, Kind, TerrainPreset, UniformRange, Value};
-use env_core::terrain::Surface;
+use env_core::model::terrain::Surface;
 use env_core::ModelError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};

@@ -4,7 +4,7 @@
 //! field it is about as data (`InvalidParameterError.name`), so that callers such as the command
 //! line map it to their own argument without reading the message.
 
-use env_core::contact::FrictionMode;
+use env_core::dynamics::contact::FrictionMode;
 use env_core::ModelError;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;

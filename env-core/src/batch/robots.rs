@@ -39,13 +39,13 @@
 //! # Ok::<(), env_core::ModelError>(())
 //! ```
 
+use crate::batch::parallel;
 use crate::batch::BatchInfo;
+use crate::drive::command::Command;
 use crate::env::action::{command_of, ACTION_DIM};
 use crate::env::{EnvConfig, RobotEnv, RobotState, StepInfo, OBS_DIM};
 use crate::error::ModelError;
-use crate::parallel;
 use crate::rng::Rng;
-use crate::spatial::Command;
 
 /// N robots sharing one configuration.
 #[derive(Debug, Clone)]

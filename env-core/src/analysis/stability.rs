@@ -1,5 +1,5 @@
 //! The stability verdict on one run of a [`PeriodicSystem`] (paper §IV, docs/model.md §8): a transient
-//! from the system's start, one of the two Floquet estimators of [`crate::floquet`], the
+//! from the system's start, one of the two Floquet estimators of [`crate::analysis::floquet`], the
 //! settling times, and the classification of what the run does — stable limit cycle, unstable
 //! periodic orbit, a stable subharmonic (period k T), bounded non-periodic ("chaotic", as the
 //! paper calls most unstable cases) or diverged.
@@ -32,12 +32,13 @@
 //!   (touchdown, speeding up), so it also is measured from a small perturbation of the fixed
 //!   point, where only the linearised map acts.
 
-use crate::error::ModelError;
-use crate::floquet::{
+use crate::analysis::floquet::{
     lstsq, max_abs, measured_settling, settling_from_multiplier, shooting, ShootingOptions,
 };
+use crate::analysis::poincare::{PeriodicSystem, SectionState};
+use crate::error::ModelError;
 use crate::math::Real;
-use crate::poincare::{PeriodicSystem, SectionState};
+use crate::rng::splitmix64;
 use nalgebra::{Complex, DMatrix};
 
 /// Integration step for Floquet work on the planar robot (s): 5e-5, a quarter of the planar
@@ -326,17 +327,13 @@ pub fn classify(
     }
 }
 
-/// Deterministic uniform numbers in [−1, 1) (SplitMix64), for the perturbed samples.
+/// Deterministic uniform numbers in [−1, 1) (the SplitMix64 stream of [`crate::rng`]), for the
+/// perturbed samples.
 struct SplitMix(u64);
 
 impl SplitMix {
     fn next_signed(&mut self) -> Real {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as Real / (1u64 << 52) as Real - 1.0
+        (splitmix64(&mut self.0) >> 11) as Real / (1u64 << 52) as Real - 1.0
     }
 }
 
