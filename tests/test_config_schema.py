@@ -114,3 +114,24 @@ def test_truncation_agrees_with_time_limit_when_the_last_step_also_terminates():
         _, _, vte, vtr, _ = vector.step(action[None])
         assert (bool(vte[0]), bool(vtr[0])) == (te, tr), t
     assert te and tr, "the last step both terminates and truncates"
+
+
+def test_waterrunner_params_prints_the_tables_rows(capsys):
+    from waterrunner.cli import main
+    from waterrunner.cli.params import env_rows, param_rows
+
+    assert main(["params", "--env"]) == 0
+    out = capsys.readouterr().out
+    line = next(x for x in out.splitlines() if x.startswith("reward.energy "))
+    assert "0.05" in line and "1/W" in line and ">= 0" in line and "electrical power" in line
+    assert main(["params"]) == 0
+    out = capsys.readouterr().out
+    line = next(x for x in out.splitlines() if x.startswith("ei "))
+    assert "EI" in line and "N m²" in line
+    # A row added to the core's table (a fixture) is printed without another edit.
+    new = {"key": "reward.success", "kind": "float", "unit": "", "rule": "must be finite and >= 0"}
+    schema = [*_core.config_schema(), {**new, "doc": "Bonus on reaching the end.", "default": 5.0}]
+    assert ("reward.success", "5", "", new["rule"], "Bonus on reaching the end.") in env_rows(
+        schema
+    )
+    assert len(param_rows(schema)) == len(waterrunner.default_params())

@@ -21,6 +21,13 @@ pub fn add(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("RANDOMIZATION_FIELDS", PyTuple::new(py, randomised)?)?;
     m.add("CONFIG_KEYS", PyTuple::new(py, config_keys())?)?;
     m.add("INFO_KEYS", PyTuple::new(py, INFO_KEYS)?)?;
+    // Fig. 13's grid, the default of the core's stability map.
+    let grid = env_core::analysis::stability_map::MapSpec::default();
+    let axes = PyDict::new(py);
+    axes.set_item("ei", PyTuple::new(py, &grid.ei)?)?;
+    axes.set_item("k_d", PyTuple::new(py, &grid.k_d)?)?;
+    axes.set_item("freq_hz", PyTuple::new(py, &grid.freq_hz)?)?;
+    m.add("STABILITY_MAP_AXES", axes)?;
     use obs_idx::*;
     let groups = [
         ("height", HEIGHT, 1),

@@ -21,6 +21,7 @@ __all__ = [
     "PLANAR_DEFAULT_DT",
     "RANDOMIZATION_FIELDS",
     "RENDER_FIELDS",
+    "STABILITY_MAP_AXES",
     "__version__",
     "config_schema",
     "default_env_config",
@@ -54,6 +55,7 @@ CONFIG_KEYS: tuple[str, ...]
 INFO_KEYS: tuple[str, ...]
 OBS_INDEX: dict[str, tuple[int, int]]
 RENDER_FIELDS: dict[str, tuple[int, int, tuple[int, ...]]]
+STABILITY_MAP_AXES: dict[str, tuple[float, ...]]
 
 def default_params() -> dict[str, float]: ...
 def default_env_config() -> dict[str, Any]: ...

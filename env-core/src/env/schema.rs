@@ -152,6 +152,8 @@ impl Rule {
             Self::Any => String::new(),
             Self::Positive => "must be finite and > 0".into(),
             Self::NonNegative => "must be finite and >= 0".into(),
+            Self::UpTo(max) if *max == std::f64::consts::PI => "must be in (0, π]".into(),
+            Self::UpTo(max) if *max == std::f64::consts::FRAC_PI_2 => "must be in (0, π/2]".into(),
             Self::UpTo(max) => format!("must be in (0, {max}]"),
             Self::PositiveRange => "low <= high, both finite, low > 0".into(),
             Self::ParamRange => "low <= high, both valid values of the parameter".into(),

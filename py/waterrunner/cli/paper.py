@@ -22,6 +22,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from waterrunner import _core
 from waterrunner.cli._args import (
     UsageError,
     add_param_option,
@@ -171,8 +172,8 @@ def _cmd_paper_water(args: argparse.Namespace) -> int:
 # paper stability
 
 #: The defaults of waterrunner.paper.stability, repeated to keep matplotlib out of parsing.
-_MAP_EI = [7.65e-4, 1.0e-3, 1.22e-3, 1.5e-3, 1.81e-3]
-_MAP_KD = [0.001, 0.002, 0.003, 0.004, 0.005]
+_MAP_EI = list(_core.STABILITY_MAP_AXES["ei"])
+_MAP_KD = list(_core.STABILITY_MAP_AXES["k_d"])
 
 _STABILITY_FLAGS = {
     "ei": "--ei",
@@ -200,7 +201,7 @@ def _add_paper_stability(sub: Any) -> None:
         nargs="+",
         default=[_MAP_EI],
         metavar="EI",
-        help="EI values of the map, N m^2 (default 7.65e-4 ... 1.81e-3, 5 values)",
+        help=f"EI values of the map, N m^2 (default Fig. 13's {', '.join(map(str, _MAP_EI))})",
     )
     p.add_argument(
         "--kd",
@@ -208,7 +209,7 @@ def _add_paper_stability(sub: Any) -> None:
         nargs="+",
         default=[_MAP_KD],
         metavar="K_D",
-        help="K_d values of the map, N m s (default 0.001:0.005:0.001)",
+        help=f"K_d values of the map, N m s (default Fig. 13's {', '.join(map(str, _MAP_KD))})",
     )
     p.add_argument(
         "--freq",

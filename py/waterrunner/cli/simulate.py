@@ -57,6 +57,10 @@ def _print_summary(
 # simulate
 
 #: API argument names → the simulate command's flags, for error messages.
+#: The damping flag's default: the core's (Table I), not retyped.
+_KD_DEFAULT = _core.default_params()["k_d"]
+_KD_HELP = f"PRBM joint damping K_d, N m s (default {_KD_DEFAULT:g})"
+
 _SIMULATE_FLAGS = {
     "ei": "--ei",
     "freq_hz": "--freq",
@@ -128,7 +132,7 @@ def add_simulate(sub: Any) -> None:
     )
     p.add_argument("--ei", required=True, type=finite_float, help="pad flexural rigidity, N m^2")
     p.add_argument("--freq", required=True, type=finite_float, metavar="HZ", help="crank Hz")
-    p.add_argument("--kd", type=finite_float, default=0.003, help="PRBM joint damping K_d, N m s")
+    p.add_argument("--kd", type=finite_float, default=_KD_DEFAULT, help=_KD_HELP)
     p.add_argument(
         "--duration", type=finite_float, default=2.0, metavar="S", help="simulated time, s"
     )
@@ -234,7 +238,7 @@ def add_water(sub: Any) -> None:
     )
     p.add_argument("--ei", required=True, type=finite_float, help="pad flexural rigidity, N m^2")
     p.add_argument("--freq", required=True, type=finite_float, metavar="HZ", help="crank Hz")
-    p.add_argument("--kd", type=finite_float, default=0.003, help="PRBM joint damping K_d, N m s")
+    p.add_argument("--kd", type=finite_float, default=_KD_DEFAULT, help=_KD_HELP)
     p.add_argument(
         "--duration", type=finite_float, default=3.0, metavar="S", help="simulated time, s"
     )

@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from waterrunner import _core
 from waterrunner.cli._args import (
     add_param_option,
     api_errors,
@@ -91,7 +92,10 @@ def add_stability(sub: Any) -> None:
     )
     p.add_argument("--ei", required=True, type=finite_float, help="pad flexural rigidity, N m^2")
     p.add_argument("--freq", required=True, type=finite_float, metavar="HZ", help="crank Hz")
-    p.add_argument("--kd", type=finite_float, default=0.003, help="PRBM joint damping, N m s")
+    k_d = _core.default_params()["k_d"]
+    p.add_argument(
+        "--kd", type=finite_float, default=k_d, help=f"PRBM joint damping, N m s (default {k_d:g})"
+    )
     p.add_argument("--state", choices=STATES, default="closed", help="lstsq coordinates")
     p.add_argument("--samples", choices=SAMPLES, default="perturbed", help="lstsq samples")
     p.add_argument("--friction", choices=FRICTION_MODES, default="regularized")
