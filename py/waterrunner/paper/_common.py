@@ -60,9 +60,7 @@ ProgressFn = Callable[[int, int, str], None]
 def invalid(name: str, message: str) -> InvalidParameterError:
     """An :class:`~waterrunner.errors.InvalidParameterError` about the argument ``name``, which
     it carries as ``err.name`` (the command line finds the flag to blame from it)."""
-    err = InvalidParameterError(message)
-    setattr(err, "name", name)  # noqa: B010 (the attribute is data the class does not declare)
-    return err
+    return InvalidParameterError(message, name)
 
 
 class StderrProgress:
