@@ -263,8 +263,12 @@ def test_the_map_has_the_documented_layout_and_progress():
     assert [r["ei"] for r in rows] == [7.65e-4, 1.22e-3]
     with pytest.raises(InvalidParameterError, match="no_such_param"):
         stability_map([1e-3], [0.003], [5.0], no_such_param=1e-3)
-    with pytest.raises(InvalidParameterError, match="k_d"):
+    with pytest.raises(InvalidParameterError, match="k_d") as caught:
         stability_map([1e-3], [], [5.0])
+    assert caught.value.name == "k_d"
+    with pytest.raises(InvalidParameterError, match="ei") as caught:
+        stability_map(1e-3, [0.003], [5.0])
+    assert caught.value.name == "ei"
 
 
 def test_map_csv_round_trips(tmp_path):

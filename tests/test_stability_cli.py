@@ -14,7 +14,9 @@ import pytest
 
 from waterrunner.cli import main
 from waterrunner.cli._args import parse_axis
+from waterrunner.errors import InvalidParameterError
 from waterrunner.paper import report as paper_report
+from waterrunner.paper.stability import reproduce_stability
 
 TIP_ONLY = ["--param", "joint_contact=0"]
 
@@ -136,6 +138,28 @@ def test_paper_stability_writes_figures_and_report(capsys, tmp_path):
     assert "-0.2286" in report  # the paper's spectrum beside ours
     assert "![Fig. 12" in report
     assert manifest["numbers"]["shooting"]["classification"] == "stable_limit_cycle"
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"params": {"k_d": 1.0}}, "params"),
+        ({"params": {"ei": 1.0}}, "params"),
+        ({"params": {"bogus": 1.0}}, "params.bogus"),
+        ({"progress": 5}, "progress"),
+        ({"out_dir": "file"}, "out_dir"),
+        ({"dt": -1.0}, "dt"),
+        ({"transient_periods": 2}, "transient_periods"),
+        ({"ei": 1.22e-3}, "ei"),  # a number, not an axis (found after the Fig. 12 runs)
+    ],
+)
+def test_paper_stability_errors_carry_the_field_name(tmp_path, kwargs, name):
+    (tmp_path / "file").write_text("x")
+    out = tmp_path / kwargs.pop("out_dir", "out")
+    axes = {"ei": [1.22e-3], "k_d": [0.003], "freq_hz": [7.0], "transient_periods": 6}
+    with pytest.raises(InvalidParameterError) as caught:
+        reproduce_stability(out, **{**axes, **kwargs})
+    assert caught.value.name == name, str(caught.value)
 
 
 def test_paper_all_combines_the_parts(tmp_path, monkeypatch):

@@ -471,7 +471,7 @@ def _axis(name: str, values: Iterable[float], strict: bool) -> list[float]:
         items = list(values)
     except TypeError:
         msg = f"{name} must be a sequence of numbers, got {values!r}"
-        raise InvalidParameterError(msg) from None
+        raise InvalidParameterError(msg, name) from None
     if not items:
         raise InvalidParameterError(f"{name} must not be empty", name)
     return [_number(name, v, minimum=0.0, strict=strict) for v in items]
