@@ -19,6 +19,7 @@ import pytest
 from waterrunner.paper import _template
 from waterrunner.paper._template import Template
 from waterrunner.paper.stability import report as stability_report
+from waterrunner.paper.stability.numbers import paper_numbers
 
 TEMPLATES = ("ground", "stability", "water")
 
@@ -94,7 +95,7 @@ def _stability_numbers(stable_designs: list[list[float]]) -> dict:
             "stable_fraction_by_freq": [0.75],
             "unstable_classes": {"unstable_periodic": 0, "chaotic": 1},
         },
-        "paper": {"settling_time": 0.8},
+        "paper": paper_numbers(),
     }
 
 

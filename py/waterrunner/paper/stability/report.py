@@ -16,7 +16,7 @@ from waterrunner.paper.stability.numbers import (
     multipliers,
     predicted_settling_time,
 )
-from waterrunner.stability import PAPER_CONFIG, PAPER_MULTIPLIERS, StabilityMap
+from waterrunner.stability import PAPER_CONFIG, StabilityMap
 
 __all__ = ["FIGURES", "render_report"]
 
@@ -87,18 +87,18 @@ def render_report(
 
 def _fig12_statements(n: dict[str, Any]) -> dict[str, Any]:
     """The values of the Fig. 12 and settling-time rows: the paper's configuration analysed by
-    shooting on z, least squares on z and least squares on the paper's X."""
-    sh, lz, lx = n["shooting"], n["lstsq_closed"], n["lstsq_paper"]
-    paper_max = float(np.abs(PAPER_MULTIPLIERS).max())
+    shooting on z, least squares on z and least squares on the paper's X, beside the paper's
+    own values."""
+    sh, lz, lx, paper = n["shooting"], n["lstsq_closed"], n["lstsq_paper"], n["paper"]
     period = 1.0 / PAPER_CONFIG["freq_hz"]
     return {
         "paper_ei": PAPER_CONFIG["ei"],
         "paper_freq": PAPER_CONFIG["freq_hz"],
         "paper_k_d": PAPER_CONFIG["k_d"],
-        "paper_multipliers": PAPER_MULTIPLIERS,
+        "paper_multipliers": multipliers(paper),
         "shooting_multipliers": multipliers(sh),
         "lstsq_paper_multipliers": multipliers(lx),
-        "paper_max_abs": paper_max,
+        "paper_max_abs": paper["max_abs"],
         "shooting_max_abs": sh["max_abs"],
         "lstsq_closed_max_abs": lz["max_abs"],
         "lstsq_paper_max_abs": lx["max_abs"],
@@ -106,11 +106,11 @@ def _fig12_statements(n: dict[str, Any]) -> dict[str, Any]:
         "classification": sh["classification"],
         "lstsq_paper_rank": lx["rank"],
         "lstsq_paper_condition": lx["condition"],
-        "paper_settling_time": n["paper"]["settling_time"],
+        "paper_settling_time": paper["settling_time"],
         "measured_settling_time": sh["measured_settling_time"],
         "perturbed_settling_time": sh["perturbed_settling_time"],
         "settling_time": sh["settling_time"],
-        "paper_predicted_settling_time": predicted_settling_time(paper_max, period),
+        "paper_predicted_settling_time": predicted_settling_time(paper["max_abs"], period),
         "residual": sh["residual"],
         "iterations": sh["iterations"],
         "fd_sensitivity": sh["fd_sensitivity"],
