@@ -135,3 +135,12 @@ def test_waterrunner_params_prints_the_tables_rows(capsys):
         schema
     )
     assert len(param_rows(schema)) == len(waterrunner.default_params())
+
+
+def test_fig13_axes_come_from_the_core():
+    from waterrunner.paper.stability import MAP_EI, MAP_FREQ_HZ, MAP_K_D
+
+    axes = _core.STABILITY_MAP_AXES
+    assert (MAP_EI, MAP_K_D, MAP_FREQ_HZ) == (axes["ei"], axes["k_d"], axes["freq_hz"])
+    assert axes["ei"][0] == 7.65e-4 and axes["ei"][-1] == 1.81e-3  # the paper's optimum range
+    assert axes["freq_hz"] == tuple(float(f) for f in range(1, 8))

@@ -7,6 +7,8 @@ tip-only contact) are library constants of :mod:`waterrunner.stability`.
 
 from __future__ import annotations
 
+from waterrunner import _core
+
 __all__ = [
     "CLASS_COLORS",
     "MAP_EI",
@@ -16,12 +18,13 @@ __all__ = [
     "SECTION_COLOR_LIMIT",
 ]
 
+# Fig. 13's grid, the core's default stability map (one definition: env-core's `MapSpec`).
 #: Fig. 13's EI axis (N m²): the paper's optimised range 7.65e-4 … 1.81e-3 (§IV).
-MAP_EI = (7.65e-4, 1.0e-3, 1.22e-3, 1.5e-3, 1.81e-3)
+MAP_EI: tuple[float, ...] = _core.STABILITY_MAP_AXES["ei"]
 #: Fig. 13's K_d axis (N m s/rad), around the paper's 0.003 ("various damping coefficients").
-MAP_K_D = (0.001, 0.002, 0.003, 0.004, 0.005)
+MAP_K_D: tuple[float, ...] = _core.STABILITY_MAP_AXES["k_d"]
 #: Fig. 13's frequencies (Hz): "through whole running frequency (1-7 Hz)".
-MAP_FREQ_HZ = (1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0)
+MAP_FREQ_HZ: tuple[float, ...] = _core.STABILITY_MAP_AXES["freq_hz"]
 
 #: Colours of the classes in the figures (in the order of
 #: :data:`waterrunner.stability.CLASSIFICATIONS`).
