@@ -99,6 +99,7 @@ __all__ = [
     "evaluate",
     "grid",
     "plot_heatmap",
+    "results_table",
     "robot_mass",
 ]
 
@@ -703,18 +704,17 @@ def _markdown_row(name: str, hz: str, r: BaselineResult) -> str:
     return "| " + " | ".join(cells) + " |"
 
 
-def _markdown_table(g: GridResult, terrain: str) -> list[str]:
-    cells = g.cells[terrain]
-    any_result = next(iter(cells.values()), None) or g.switching_results.get(terrain)
-    has_end = any_result.has_end if any_result is not None else terrain == "mixed"
+def results_table(rows: Sequence[tuple[str, str, BaselineResult]], has_end: bool) -> list[str]:
+    """The markdown table of :meth:`GridResult.markdown` (header, separator, one line per row)
+    for ``rows`` of ``(policy name, Hz column, result)``; ``has_end``: the columns of a track
+    with an end (progress %, failures per segment) or of an endless one (distance, fail x).
+    Other reports (``waterrunner evaluate``) use it to print the same numbers."""
     if has_end:
         head = ["progress %"]
         where = ["failures G1/W/G2", "fail Δtransition m"]
-        title = "mixed track (ground → water → ground, lengths drawn per episode)"
     else:
         head = ["distance m"]
         where = ["fail x m"]
-        title = f"{terrain} (endless; success = no failure within the time limit)"
     headers = [
         "gait",
         "Hz",
@@ -728,15 +728,24 @@ def _markdown_table(g: GridResult, terrain: str) -> list[str]:
         "timeout %",
         *where,
     ]
-    lines = [f"## {title}", "", "| " + " | ".join(headers) + " |"]
-    lines.append("|" + "|".join("---" for _ in headers) + "|")
-    for (gait, freq), r in cells.items():
-        lines.append(_markdown_row(gait, f"{freq:g}", r))
+    lines = ["| " + " | ".join(headers) + " |", "|" + "|".join("---" for _ in headers) + "|"]
+    return lines + [_markdown_row(name, hz, r) for name, hz, r in rows]
+
+
+def _markdown_table(g: GridResult, terrain: str) -> list[str]:
+    cells = g.cells[terrain]
+    any_result = next(iter(cells.values()), None) or g.switching_results.get(terrain)
+    has_end = any_result.has_end if any_result is not None else terrain == "mixed"
+    if has_end:
+        title = "mixed track (ground → water → ground, lengths drawn per episode)"
+    else:
+        title = f"{terrain} (endless; success = no failure within the time limit)"
+    rows = [(gait, f"{freq:g}", r) for (gait, freq), r in cells.items()]
     if terrain in g.switching_results and g.switching is not None:
         sw = g.switching
         name = f"**switching** (ground {sw.ground}, water {sw.water})"
-        lines.append(_markdown_row(name, "–", g.switching_results[terrain]))
-    return [*lines, ""]
+        rows.append((name, "–", g.switching_results[terrain]))
+    return [f"## {title}", "", *results_table(rows, has_end), ""]
 
 
 class _Bar:
