@@ -1,0 +1,796 @@
+"""A learned policy against the fixed-gait baselines, on held-out seeds (``waterrunner
+evaluate``).
+
+:func:`load_learned_policy` turns ``RUN_DIR`` (a run folder of :mod:`waterrunner.runs`: model,
+VecNormalize statistics and the env arguments it was trained with), ``MODEL.zip`` (an SB3
+model alone, optionally with a ``vecnormalize.pkl``) or ``GAIT@HZ`` into a policy of
+:func:`waterrunner.baselines.evaluate` (:class:`Sb3Policy`: the observation normalised with
+the saved statistics, never updated, then the model's deterministic action).
+
+:func:`compare` evaluates it with :func:`~waterrunner.baselines.evaluate` on the episodes
+``seed`` … ``seed + episodes − 1`` (default :data:`~waterrunner.runs.EVAL_SEED`, never used for
+training), side by side with the best fixed gait and the surface-switching baseline on the
+same seeds (:func:`waterrunner.baselines.grid`: the best gait of the grid on the terrain in
+hindsight, and :data:`~waterrunner.baselines.SELECTION_RULE`'s switching gaits; or gaits given
+by the caller), and measures what the policy commands: the frequency and phase offsets per
+surface under the body (the observation's ``surface_body`` when the action is chosen). The
+numbers are those of ``waterrunner baselines`` (:mod:`waterrunner.baselines` defines them);
+:meth:`Comparison.markdown` is the report and :func:`plot_comparison` the figure.
+
+Phase offsets are angles (π and −π are the same offset), so their mean is the circular mean
+``atan2(mean sin, mean cos)`` in (−π, π], given with the mean resultant length R (1: the
+same offset at every step, 0: spread evenly).
+
+Stable-baselines3 is imported only when a model is loaded; matplotlib only by the figure.
+"""
+
+from __future__ import annotations
+
+import math
+import pickle
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from gymnasium.vector import AutoresetMode
+
+from waterrunner import _core, runs
+from waterrunner.baselines import (
+    BaselineResult,
+    SurfaceSwitching,
+    best_gait,
+    evaluate,
+    grid,
+    results_table,
+)
+from waterrunner.envs import MAX_EPISODE_STEPS
+from waterrunner.envs.vector import WaterRunnerVectorEnv
+from waterrunner.errors import InvalidParameterError
+from waterrunner.viz.policies import GAITS, FixedGait
+
+__all__ = [
+    "Comparison",
+    "LoadedPolicy",
+    "Sb3Policy",
+    "Trace",
+    "check_spaces",
+    "command_stats",
+    "compare",
+    "load_learned_policy",
+    "plot_comparison",
+]
+
+#: Index of ``surface_body`` (0 ground, 1 water) in the observation.
+SURFACE_OBS = _core.OBS_INDEX["body_surface"][0]
+#: The surfaces, by the observation's code.
+SURFACES = ("ground", "water")
+#: Names of the three phase offsets of the action (relative to FL).
+OFFSETS = ("fr", "hl", "hr")
+#: Episodes drawn in the figure (the first ones of the evaluation).
+TRACE_EPISODES = 3
+
+Policy = Callable[[np.ndarray], np.ndarray]
+
+
+# --------------------------------------------------------------------------------------------
+# policies from files
+
+
+class Sb3Policy:
+    """An SB3 model as a batch policy: observations ``(N, 45)`` normalised with
+    ``normalizer``'s statistics (a ``VecNormalize``; ``normalize_obs`` reads them and never
+    updates them), then the model's deterministic action ``(N, 4)``."""
+
+    def __init__(self, model: Any, normalizer: Any | None = None, name: str = "model") -> None:
+        self.model = model
+        self.normalizer = normalizer
+        self.__name__ = name
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        x = np.asarray(obs, dtype=np.float32)
+        if self.normalizer is not None:
+            x = self.normalizer.normalize_obs(x)
+        action, _ = self.model.predict(x, deterministic=True)
+        return np.asarray(action, dtype=np.float32)
+
+
+def _env_spaces(env_kwargs: Mapping[str, Any]) -> tuple[Any, Any]:
+    kwargs = {k: v for k, v in env_kwargs.items() if k != "max_episode_steps"}
+    env = WaterRunnerVectorEnv(1, **kwargs)
+    try:
+        return env.single_observation_space, env.single_action_space
+    finally:
+        env.close()
+
+
+def check_spaces(model: Any, env_kwargs: Mapping[str, Any] | None = None, what: str = "") -> None:
+    """Refuse a model whose spaces do not fit ``WaterRunner-v0`` (with ``env_kwargs``): the
+    observation must be a Box of the env's shape (its bounds depend on ``initial_freq_hz``,
+    see the env's Observation Space) and the action space the env's own.
+
+    Raises:
+        InvalidParameterError: (name ``"policy"``) naming both spaces.
+    """
+    from gymnasium import spaces
+
+    obs_space, act_space = _env_spaces(env_kwargs or {})
+    mobs, mact = model.observation_space, model.action_space
+    label = f" {what}" if what else ""
+    if not isinstance(mobs, spaces.Box) or mobs.shape != obs_space.shape:
+        raise InvalidParameterError(
+            f"policy{label}: its observation space {mobs} does not match the env's "
+            f"{obs_space.shape} Box",
+            "policy",
+        )
+    if (
+        not isinstance(mact, spaces.Box)
+        or mact.shape != act_space.shape
+        or not np.array_equal(mact.low, act_space.low)
+        or not np.array_equal(mact.high, act_space.high)
+    ):
+        raise InvalidParameterError(
+            f"policy{label}: its action space {mact} does not match the env's {act_space}",
+            "policy",
+        )
+
+
+def _load_model(path: Path, algo: str | None) -> Any:
+    """An SB3 model from ``path`` (``algo``: its class; None: try PPO, SAC, TD3, A2C, DDPG)."""
+    import stable_baselines3
+
+    if not path.is_file():
+        raise InvalidParameterError(f"policy: no such model file {str(path)!r}", "policy")
+    names = [algo.upper()] if algo else ["PPO", "SAC", "TD3", "A2C", "DDPG"]
+    errors = []
+    for name in names:
+        cls = getattr(stable_baselines3, name, None)
+        if cls is None:
+            raise InvalidParameterError(f"policy: unknown SB3 algorithm {name!r}", "policy")
+        try:
+            return cls.load(path, device="cpu")
+        except Exception as err:  # noqa: BLE001 - a corrupt or foreign file, in any way
+            errors.append(f"{name}: {type(err).__name__}: {err}"[:200])
+    raise InvalidParameterError(
+        f"policy: {str(path)!r} is not a readable SB3 model ({'; '.join(errors)})", "policy"
+    )
+
+
+def _load_vecnormalize(path: Path, obs_shape: tuple[int, ...]) -> Any:
+    """The ``VecNormalize`` pickled at ``path`` (without its env), checked against the
+    observation shape."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    if not path.is_file():
+        raise InvalidParameterError(f"vecnormalize: no such file {str(path)!r}", "vecnormalize")
+    try:
+        with path.open("rb") as f:
+            normalizer = pickle.load(f)
+    except Exception as err:  # noqa: BLE001 - unpickling fails in many ways
+        raise InvalidParameterError(
+            f"vecnormalize: {str(path)!r} is not a readable VecNormalize file "
+            f"({type(err).__name__}: {err})"[:300],
+            "vecnormalize",
+        ) from None
+    if not isinstance(normalizer, VecNormalize):
+        raise InvalidParameterError(
+            f"vecnormalize: {str(path)!r} holds a {type(normalizer).__name__}, not a VecNormalize",
+            "vecnormalize",
+        )
+    shape = getattr(getattr(normalizer, "obs_rms", None), "mean", np.zeros(0)).shape
+    if normalizer.norm_obs and shape != obs_shape:
+        raise InvalidParameterError(
+            f"vecnormalize: {str(path)!r} normalises observations of shape {shape}, the env's "
+            f"are {obs_shape}",
+            "vecnormalize",
+        )
+    normalizer.training = False
+    return normalizer
+
+
+@dataclass
+class LoadedPolicy:
+    """A policy ready for :func:`compare`."""
+
+    spec: str
+    #: ``"run"`` (a run folder), ``"model"`` (an SB3 ``.zip``) or ``"gait"``.
+    kind: str
+    policy: Policy
+    #: The fixed gait, for ``kind == "gait"``.
+    gait: FixedGait | None = None
+    algo: str | None = None
+    model_path: str | None = None
+    vecnormalize_path: str | None = None
+    #: The env arguments of the run (terrain and time limit included), {} otherwise.
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def label(self) -> str:
+        if self.kind == "gait":
+            return str(self.gait)
+        return f"{self.algo or 'model'} ({Path(self.spec).name})"
+
+
+def _parse_gait(spec: str) -> FixedGait:
+    name, _, freq = spec.partition("@")
+    name = name.strip().lower()
+    if name not in GAITS:
+        raise InvalidParameterError(
+            f"policy: unknown gait {name!r} in {spec!r} (choose from {', '.join(GAITS)}, "
+            "e.g. trot@9)",
+            "policy",
+        )
+    try:
+        return FixedGait.parse(spec)
+    except InvalidParameterError as err:
+        raise InvalidParameterError(f"policy: {err}", "policy") from None
+
+
+def load_learned_policy(
+    spec: str | Path,
+    vecnormalize: str | Path | None = None,
+    env_kwargs: Mapping[str, Any] | None = None,
+) -> LoadedPolicy:
+    """``RUN_DIR``, ``MODEL.zip`` or ``GAIT@HZ`` as a policy.
+
+    Args:
+        spec: A run folder (``model.zip``, ``vecnormalize.pkl`` and ``config.yml`` needed), an
+            SB3 model file, or a fixed gait (``trot@9``; :data:`~waterrunner.viz.policies.GAITS`).
+        vecnormalize: For a model file: its ``vecnormalize.pkl`` (None: raw observations).
+        env_kwargs: Env arguments over the run's (checked against the model's spaces).
+
+    Raises:
+        InvalidParameterError: (name ``"policy"``, or ``"vecnormalize"``) for a missing or
+            corrupt model file, a run folder without ``vecnormalize.pkl`` or ``config.yml``,
+            an unknown gait, or a model whose spaces do not match the env.
+    """
+    text = str(spec)
+    path = Path(text)
+    extra = dict(env_kwargs or {})
+    if path.is_dir():
+        if vecnormalize is not None:
+            raise InvalidParameterError(
+                "vecnormalize: a run folder brings its own vecnormalize.pkl", "vecnormalize"
+            )
+        missing = runs.missing_files(path, ("model.zip", "vecnormalize.pkl", "config.yml"))
+        if missing:
+            raise InvalidParameterError(
+                f"policy: the run folder {text!r} has no {' or '.join(missing)}", "policy"
+            )
+        config = runs.read_config(path / "config.yml")
+        algo = config.get("algo")
+        if algo not in runs.ALGOS:
+            raise InvalidParameterError(
+                f"policy: {str(path / 'config.yml')!r} names no algorithm of {runs.ALGOS}",
+                "policy",
+            )
+        kwargs = {**dict(config.get("env_kwargs") or {}), **extra}
+        model = _load_model(path / "model.zip", algo)
+        check_spaces(model, kwargs, f"{text!r}")
+        try:
+            normalizer = _load_vecnormalize(
+                path / "vecnormalize.pkl", model.observation_space.shape
+            )
+        except InvalidParameterError as err:
+            raise InvalidParameterError(str(err), "policy") from None
+        name = f"{algo}:{path.name}"
+        return LoadedPolicy(
+            spec=text,
+            kind="run",
+            policy=Sb3Policy(model, normalizer, name),
+            algo=algo,
+            model_path=str(path / "model.zip"),
+            vecnormalize_path=str(path / "vecnormalize.pkl"),
+            env_kwargs=kwargs,
+        )
+    if path.is_file():
+        model = _load_model(path, None)
+        check_spaces(model, extra, f"{text!r}")
+        normalizer = None
+        if vecnormalize is not None:
+            normalizer = _load_vecnormalize(Path(vecnormalize), model.observation_space.shape)
+        algo = type(model).__name__.lower()
+        return LoadedPolicy(
+            spec=text,
+            kind="model",
+            policy=Sb3Policy(model, normalizer, f"{algo}:{path.name}"),
+            algo=algo,
+            model_path=text,
+            vecnormalize_path=None if vecnormalize is None else str(vecnormalize),
+            env_kwargs=extra,
+        )
+    if vecnormalize is not None:
+        raise InvalidParameterError(
+            "vecnormalize: only a model file takes --vecnormalize", "vecnormalize"
+        )
+    if "@" in text and "/" not in text and not text.endswith(".zip"):
+        gait = _parse_gait(text)
+        return LoadedPolicy(spec=text, kind="gait", policy=gait, gait=gait, env_kwargs=extra)
+    if text.endswith(".zip"):
+        raise InvalidParameterError(f"policy: no such model file {text!r}", "policy")
+    raise InvalidParameterError(
+        f"policy: {text!r} is no run folder, model file or GAIT@HZ (e.g. trot@9)", "policy"
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# what the policy commands
+
+
+class _Recorder:
+    """Wraps a policy for :func:`~waterrunner.baselines.evaluate`: keeps, per call (control
+    step), the surface under each body and the action (clipped to the action space)."""
+
+    def __init__(self, policy: Policy, name: str) -> None:
+        self.policy = policy
+        self.__name__ = name
+        self.surface: list[np.ndarray] = []
+        self.actions: list[np.ndarray] = []
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        action = np.asarray(self.policy(obs), dtype=np.float32)
+        self.surface.append(np.asarray(obs)[:, SURFACE_OBS] >= 0.5)
+        self.actions.append(np.clip(action, -1.0, 1.0))
+        return action
+
+
+def _freq_hz(a0: np.ndarray) -> np.ndarray:
+    """The commanded frequency (Hz) of the action's first entry (the env's Action Space)."""
+    lo, hi = _core.FREQ_MIN_HZ, _core.FREQ_MAX_HZ
+    return lo + (hi - lo) * (np.clip(a0, -1.0, 1.0) + 1.0) / 2.0
+
+
+def command_stats(surface: np.ndarray, actions: np.ndarray) -> dict[str, dict[str, Any]]:
+    """Per surface (``ground``, ``water``): how many control steps the body was over it, the
+    commanded frequency's mean and standard deviation (Hz) and each phase offset's circular
+    mean (rad, in (−π, π]) and mean resultant length, from the surface codes ``surface``
+    (steps,) and the actions ``(steps, 4)`` in [-1, 1]."""
+    out: dict[str, dict[str, Any]] = {}
+    for code, name in enumerate(SURFACES):
+        chosen = actions[surface == bool(code)]
+        entry: dict[str, Any] = {"steps": int(chosen.shape[0])}
+        if chosen.shape[0]:
+            f = _freq_hz(chosen[:, 0])
+            entry["freq_hz_mean"] = float(f.mean())
+            entry["freq_hz_std"] = float(f.std())
+            for k, off in enumerate(OFFSETS, start=1):
+                angle = math.pi * chosen[:, k].astype(np.float64)
+                s, c = float(np.sin(angle).mean()), float(np.cos(angle).mean())
+                entry[f"offset_{off}_mean"] = math.atan2(s, c)
+                entry[f"offset_{off}_resultant"] = math.hypot(s, c)
+        else:
+            entry["freq_hz_mean"] = entry["freq_hz_std"] = None
+            for off in OFFSETS:
+                entry[f"offset_{off}_mean"] = entry[f"offset_{off}_resultant"] = None
+        out[name] = entry
+    return out
+
+
+def _recorded_stats(rec: _Recorder, steps: np.ndarray) -> dict[str, dict[str, Any]]:
+    """:func:`command_stats` over the steps each episode was running (call t of env i counts
+    while t < ``steps[i]``: evaluate calls the policy for finished envs too)."""
+    surface = np.stack(rec.surface)  # (T, N)
+    actions = np.stack(rec.actions)  # (T, N, 4)
+    live = np.arange(surface.shape[0])[:, None] < steps[None, :]
+    return command_stats(surface[live], actions[live])
+
+
+# --------------------------------------------------------------------------------------------
+# a few episodes along the track, for the figure
+
+
+@dataclass
+class Trace:
+    """One episode: the COM x (m) when each action was chosen, the commanded frequency (Hz),
+    the track's ``(surface, start_m, end_m)`` segments and how it ended."""
+
+    seed: int
+    x: np.ndarray
+    freq_hz: np.ndarray
+    track: list[tuple[str, float, float]]
+    outcome: str
+
+
+def _trace(
+    policy: Policy,
+    seed: int,
+    episodes: int,
+    terrain: Any,
+    max_episode_steps: int,
+    env_kwargs: Mapping[str, Any],
+    num_threads: int | None,
+    outcomes: Sequence[str],
+) -> list[Trace]:
+    """The first ``episodes`` episodes of an evaluation again (env i seeded ``seed + i``, the
+    same configuration: the same episodes), recording x and the command at every step."""
+    env = WaterRunnerVectorEnv(
+        episodes,
+        terrain=terrain,
+        max_episode_steps=max_episode_steps,
+        autoreset_mode=AutoresetMode.DISABLED,
+        num_threads=num_threads,
+        **env_kwargs,
+    )
+    try:
+        obs, _ = env.reset(seed=seed)
+        tracks = [env.track(i) for i in range(episodes)]
+        start = np.array([float(env.render_state(i)["position"][0]) for i in range(episodes)])
+        x = start.copy()
+        active = np.ones(episodes, dtype=np.bool_)
+        xs: list[list[float]] = [[] for _ in range(episodes)]
+        fs: list[list[float]] = [[] for _ in range(episodes)]
+        for _ in range(max_episode_steps):
+            action = np.asarray(policy(obs), dtype=np.float32)
+            freq = _freq_hz(action[:, 0])
+            for i in np.flatnonzero(active):
+                xs[i].append(float(x[i]))
+                fs[i].append(float(freq[i]))
+            obs, _, terminated, truncated, info = env.step(action)
+            x = np.where(active, start + info["distance"], x)
+            active &= ~(terminated | truncated)
+            if not active.any():
+                break
+    finally:
+        env.close()
+    return [
+        Trace(seed + i, np.array(xs[i]), np.array(fs[i]), list(tracks[i]), outcomes[i])
+        for i in range(episodes)
+    ]
+
+
+# --------------------------------------------------------------------------------------------
+# the comparison
+
+
+@dataclass
+class Comparison:
+    """The policy, the best fixed gait and the surface-switching baseline on the same
+    episodes."""
+
+    policy: LoadedPolicy
+    terrain: Any
+    episodes: int
+    seed: int
+    max_episode_steps: int
+    results: dict[str, BaselineResult]
+    best: FixedGait
+    switching: SurfaceSwitching
+    #: How the baselines were chosen: ``"grid"`` (searched on these seeds) or ``"given"``.
+    best_source: str
+    switching_source: str
+    #: The grid searched for the baselines: gaits and frequencies (Hz), when searched.
+    grid_gaits: tuple[str, ...] = ()
+    grid_freqs: tuple[float, ...] = ()
+    commands: dict[str, dict[str, Any]] = field(default_factory=dict)
+    traces: dict[str, list[Trace]] = field(default_factory=dict)
+
+    @property
+    def held_out(self) -> bool:
+        """Whether every episode's seed is in the held-out evaluation range."""
+        return self.seed >= runs.EVAL_SEED
+
+    def to_dict(self, episodes: bool = True) -> dict[str, Any]:
+        """JSON-safe: inputs, each result's :meth:`~BaselineResult.to_dict`, the baselines'
+        gaits and the policy's commands per surface."""
+        p = self.policy
+        return {
+            "policy": {
+                "spec": p.spec,
+                "kind": p.kind,
+                "algo": p.algo,
+                "model": p.model_path,
+                "vecnormalize": p.vecnormalize_path,
+                "env_kwargs": p.env_kwargs,
+            },
+            "terrain": self.terrain,
+            "episodes": self.episodes,
+            "seed": self.seed,
+            "held_out_seeds": self.held_out,
+            "max_episode_steps": self.max_episode_steps,
+            "best_gait": {"gait": str(self.best), "source": self.best_source},
+            "switching": {
+                "ground": str(self.switching.ground),
+                "water": str(self.switching.water),
+                "source": self.switching_source,
+            },
+            "grid": {"gaits": list(self.grid_gaits), "freqs_hz": list(self.grid_freqs)},
+            "results": {k: r.to_dict(episodes) for k, r in self.results.items()},
+            "commands": self.commands,
+        }
+
+    def markdown(self) -> str:
+        """The report: the results table (the columns of ``waterrunner baselines``), how the
+        baselines were chosen, and the policy's commands per surface."""
+        p = self.policy
+        r = self.results
+        seeds = f"{self.seed} … {self.seed + self.episodes - 1}"
+        held = (
+            "the held-out evaluation seeds, never used for training"
+            if self.held_out
+            else f"NOT the held-out range (which starts at {runs.EVAL_SEED})"
+        )
+        source = {
+            "run": f"the run folder `{p.spec}` ({p.algo}; model.zip with vecnormalize.pkl)",
+            "model": f"the model file `{p.spec}`"
+            + (f" with `{p.vecnormalize_path}`" if p.vecnormalize_path else " (raw observations)"),
+            "gait": f"the fixed gait {p.gait}",
+        }[p.kind]
+        lines = [
+            f"# Evaluation of {p.label} on {_terrain_name(self.terrain)}",
+            "",
+            f"Policy: {source}, deterministic actions. {self.episodes} episodes, env i reset "
+            f"with seed {self.seed} + i (seeds {seeds}: {held}); the baselines run on the same "
+            f"seeds. Time limit {self.max_episode_steps} control steps.",
+            "",
+        ]
+        has_end = r["policy"].has_end
+        rows = [
+            (f"**{p.label}**", _hz_of(p), r["policy"]),
+            (f"best fixed gait {self.best}", f"{self.best.freq_hz:g}", r["best_gait"]),
+            (
+                f"switching (ground {self.switching.ground}, water {self.switching.water})",
+                "–",
+                r["switching"],
+            ),
+        ]
+        lines += results_table(rows, has_end)
+        lines.append("")
+        if self.best_source == "grid":
+            freqs = ", ".join(f"{f:g}" for f in self.grid_freqs)
+            lines.append(
+                f"Best fixed gait: the highest success rate on these episodes (then distance, "
+                f"COT, frequency) among {', '.join(self.grid_gaits)} at {freqs} Hz, chosen in "
+                "hindsight on the evaluation seeds (a conservative comparison for the policy)."
+            )
+        else:
+            lines.append(f"Best fixed gait: {self.best}, given.")
+        if self.switching_source == "grid":
+            lines.append(
+                "Switching: per surface, the grid's gait with the highest success rate on the "
+                "uniform ground or water track, on the same seeds (waterrunner.baselines."
+                "SELECTION_RULE)."
+            )
+        else:
+            lines.append("Switching: given.")
+        lines += [
+            "",
+            "## What the policy commands, by the surface under the body",
+            "",
+            "| surface | steps | frequency Hz (mean ± sd) | FR offset | HL offset | HR offset |",
+            "|---|---|---|---|---|---|",
+        ]
+        for name in SURFACES:
+            c = self.commands.get(name, {})
+            if not c.get("steps"):
+                lines.append(f"| {name} | 0 | – | – | – | – |")
+                continue
+            offs = [
+                f"{c[f'offset_{o}_mean'] / math.pi:+.2f}π (R {c[f'offset_{o}_resultant']:.2f})"
+                for o in OFFSETS
+            ]
+            freq = f"{c['freq_hz_mean']:.2f} ± {c['freq_hz_std']:.2f}"
+            lines.append(f"| {name} | {c['steps']} | {freq} | " + " | ".join(offs) + " |")
+        lines += [
+            "",
+            "Offsets relative to FL, circular means in (−π, π] with the mean resultant length "
+            "R (1: constant). A trot is FR π, HL π, HR 0.",
+            "",
+            "## Definitions",
+            "",
+            "As for `waterrunner baselines` (waterrunner.baselines): success (mixed: the COM "
+            "passed the end of the track; ground, water: no failure within the time limit), "
+            "progress (mixed: mean fraction of the track; else mean distance, m), speed (mean "
+            "distance / duration), COT (electrical cost of transport, pooled over the "
+            "episodes), failures per segment and their median distance to the nearest change "
+            "of surface.",
+        ]
+        return "\n".join(lines) + "\n"
+
+
+def _terrain_name(terrain: Any) -> str:
+    return terrain if isinstance(terrain, str) else "a fixed track"
+
+
+def _hz_of(p: LoadedPolicy) -> str:
+    return f"{p.gait.freq_hz:g}" if p.gait is not None else "learned"
+
+
+def _eval_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """The env arguments :func:`~waterrunner.baselines.evaluate` takes in ``env_kwargs``
+    (it sets the terrain and the time limit itself)."""
+    return {k: v for k, v in env_kwargs.items() if k not in ("terrain", "max_episode_steps")}
+
+
+def compare(
+    loaded: LoadedPolicy,
+    episodes: int = 100,
+    terrain: Any = None,
+    seed: int = runs.EVAL_SEED,
+    *,
+    gaits: Sequence[str] = tuple(GAITS),
+    freqs: Sequence[float] = tuple(float(f) for f in range(1, 13)),
+    best: FixedGait | str | None = None,
+    switching: SurfaceSwitching | None = None,
+    max_episode_steps: int | None = None,
+    num_threads: int | None = None,
+    progress: bool = False,
+    trace_episodes: int = TRACE_EPISODES,
+) -> Comparison:
+    """Evaluate ``loaded`` and the baselines on the same ``episodes`` episodes (see the module
+    docs).
+
+    Args:
+        terrain: None: the run's training terrain, else ``"mixed"``.
+        max_episode_steps: None: the run's time limit, else the registered 400.
+        best, switching: The baselines; None: searched with :func:`~waterrunner.baselines.grid`
+            over ``gaits`` × ``freqs`` on these seeds (on ``terrain``, ground and water).
+        progress: A progress bar for the grid on stderr.
+        trace_episodes: Episodes traced along the track for :func:`plot_comparison`.
+    """
+    kwargs = _eval_kwargs(loaded.env_kwargs)
+    if terrain is None:
+        terrain = loaded.env_kwargs.get("terrain", "mixed")
+    if max_episode_steps is None:
+        max_episode_steps = loaded.env_kwargs.get("max_episode_steps", MAX_EPISODE_STEPS)
+    if isinstance(best, str):
+        best = FixedGait.parse(best)
+    best_source = "grid" if best is None else "given"
+    switching_source = "grid" if switching is None else "given"
+    searched = best is None or switching is None
+    if searched and not isinstance(terrain, str):
+        raise InvalidParameterError(
+            "terrain: give both baselines (best, switching) for a fixed track", "terrain"
+        )
+    common: dict[str, Any] = {
+        "episodes": episodes,
+        "seed": seed,
+        "num_threads": num_threads,
+        "max_episode_steps": max_episode_steps,
+        "env_kwargs": kwargs,
+    }
+    grid_gaits: tuple[str, ...] = ()
+    grid_freqs: tuple[float, ...] = ()
+    results: dict[str, BaselineResult] = {}
+    if searched:
+        g = grid(
+            gaits=gaits,
+            freqs=freqs,
+            terrains=[terrain],
+            switching=True if switching is None else switching,
+            progress=progress,
+            **common,
+        )
+        grid_gaits, grid_freqs = g.gaits, g.freqs
+        if best is None:
+            best = best_gait(g.cells[terrain])
+            results["best_gait"] = g.cells[terrain][(best.gait, best.freq_hz)]
+        assert g.switching is not None
+        switching = g.switching
+        results["switching"] = g.switching_results[terrain]
+    assert best is not None and switching is not None
+    if "best_gait" not in results:
+        results["best_gait"] = evaluate(best, terrain=terrain, **common)
+    if "switching" not in results:
+        results["switching"] = evaluate(switching, terrain=terrain, **common)
+    policy_kwargs = dict(kwargs)
+    if loaded.gait is not None:  # as evaluate does for a fixed gait: the same numbers
+        policy_kwargs.setdefault("initial_freq_hz", loaded.gait.freq_hz)
+    recorder = _Recorder(loaded.policy, loaded.label)
+    results["policy"] = evaluate(
+        recorder, terrain=terrain, **{**common, "env_kwargs": policy_kwargs}
+    )
+    results = {k: results[k] for k in ("policy", "best_gait", "switching")}
+    commands = _recorded_stats(recorder, results["policy"].steps)
+    traces: dict[str, list[Trace]] = {}
+    k = min(trace_episodes, episodes)
+    if k > 0:
+        switch_kwargs = dict(kwargs)
+        switch_kwargs.setdefault(
+            "initial_freq_hz",
+            switching.initial_freq_hz("water" if terrain == "water" else "ground"),
+        )
+        for name, pol, kw in (
+            ("policy", loaded.policy, policy_kwargs),
+            ("switching", switching, switch_kwargs),
+        ):
+            outcomes = list(results[name].outcome[:k])
+            traces[name] = _trace(
+                pol, seed, k, terrain, max_episode_steps, kw, num_threads, outcomes
+            )
+    return Comparison(
+        policy=loaded,
+        terrain=terrain,
+        episodes=episodes,
+        seed=seed,
+        max_episode_steps=int(max_episode_steps),
+        results=results,
+        best=best,
+        switching=switching,
+        best_source=best_source,
+        switching_source=switching_source,
+        grid_gaits=grid_gaits,
+        grid_freqs=grid_freqs,
+        commands=commands,
+        traces=traces,
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# the figure
+
+
+_COLOURS = {"ground": "#d9c7a3", "water": "#a9cbe8"}
+
+
+def plot_comparison(c: Comparison, path: str | Path) -> Path:
+    """The figure: for the first traced episodes, the commanded frequency against the COM x
+    over the track (ground and water shaded), the policy's and the switching baseline's, with
+    the best fixed gait's constant frequency; below, the success rate and the cost of
+    transport of the three. Returns the path (PNG)."""
+    from matplotlib.figure import Figure
+    from matplotlib.patches import Patch
+
+    from waterrunner.paper._common import save_figure
+
+    path = Path(path)
+    traces = c.traces.get("policy", [])
+    rows = max(len(traces), 1)
+    fig = Figure(figsize=(10.0, 2.0 * rows + 3.2), layout="constrained")
+    grid_spec = fig.add_gridspec(rows + 1, 2, height_ratios=[1.0] * rows + [1.5])
+    lo, hi = _core.FREQ_MIN_HZ, _core.FREQ_MAX_HZ
+    short = str(c.policy.gait) if c.policy.gait is not None else f"policy ({c.policy.algo})"
+    for k, trace in enumerate(traces):
+        ax = fig.add_subplot(grid_spec[k, :])
+        right = max([s[2] for s in trace.track if math.isfinite(s[2])] + [float(trace.x.max())])
+        for surface, start, end in trace.track:
+            end = end if math.isfinite(end) else right + 0.2
+            ax.axvspan(start, end, color=_COLOURS.get(surface, "#dddddd"), alpha=0.6, lw=0)
+        ax.plot(trace.x, trace.freq_hz, color="C3", lw=1.4, label=short)
+        sw = c.traces.get("switching", [])
+        if k < len(sw):
+            ax.plot(sw[k].x, sw[k].freq_hz, color="0.3", lw=1.0, ls="--", label="switching")
+        ax.axhline(c.best.freq_hz, color="0.3", lw=1.0, ls=":", label=f"best gait {c.best}")
+        ax.set_ylim(lo - 0.5, hi + 0.5)
+        ax.set_xlim(min(0.0, float(trace.x.min())), right + 0.1)
+        ax.set_ylabel("commanded Hz")
+        ax.set_title(f"seed {trace.seed}: {trace.outcome}", fontsize=9, loc="left")
+        if k == 0:
+            handles, labels = ax.get_legend_handles_labels()
+            handles += [Patch(color=_COLOURS[s], alpha=0.6) for s in SURFACES]
+            labels += list(SURFACES)
+            ax.legend(
+                handles,
+                labels,
+                fontsize=7.5,
+                ncols=5,
+                loc="lower right",
+                bbox_to_anchor=(1.0, 1.0),
+                frameon=False,
+            )
+        if k == len(traces) - 1:
+            ax.set_xlabel("COM x (m)")
+    names = [short, f"best gait {c.best}", f"switching {c.switching.ground}/{c.switching.water}"]
+    keys = ("policy", "best_gait", "switching")
+    colours = ["C3", "0.6", "0.35"]
+    panels = [
+        (fig.add_subplot(grid_spec[rows, 0]), "success %", "success_rate", 100.0, ".0f"),
+        (fig.add_subplot(grid_spec[rows, 1]), "electrical COT", "cot", 1.0, ".1f"),
+    ]
+    for ax, ylabel, key, scale, spec in panels:
+        values = [scale * c.results[k].summary()[key] for k in keys]
+        heights = [v if math.isfinite(v) else 0.0 for v in values]
+        ax.bar(range(3), heights, color=colours)
+        for i, v in enumerate(values):
+            text = f"{v:{spec}}" if math.isfinite(v) else "–"
+            ax.text(i, heights[i], text, ha="center", va="bottom", fontsize=8)
+        ax.set_xticks(range(3), names, fontsize=8)
+        ax.set_ylabel(ylabel)
+        ax.margins(y=0.15)
+    panels[0][0].set_ylim(0, 110)
+    fig.suptitle(
+        f"{c.policy.label} on {_terrain_name(c.terrain)}: {c.episodes} episodes, seeds {c.seed}+",
+        fontsize=11,
+    )
+    save_figure(fig, path)
+    return path
