@@ -1,0 +1,477 @@
+"""Gait learning on ``WaterRunner-v0`` with stable-baselines3: one run, read top to bottom.
+
+::
+
+    python training/ppo.py [--algo ppo|sac] [--timesteps N] [--seed S] [--num-envs N]
+                           [--out runs/] [--hyperparam KEY=JSON ...] [--env-kwarg KEY=JSON ...]
+    waterrunner train ...            (the same arguments)
+
+1. the arguments (:class:`waterrunner.runs.TrainConfig`) and the hyperparameters of
+   ``training/hyperparams/<algo>.yml`` (entry ``WaterRunner-v0``; ``--hyperparam`` overrides);
+2. the envs: ``gymnasium.make_vec(..., vectorization_mode="vector_entry_point")`` (the native
+   batch, SAME_STEP autoreset), SB3's ``VecEnv`` through :class:`waterrunner.sb3.Sb3VecEnv`,
+   ``VecMonitor`` (episode returns) and ``VecNormalize`` (observations and rewards, as the
+   file says);
+3. the model (PPO or SAC);
+4. :class:`RunCallback`: the time spent in rollouts and in updates, evaluations on the
+   held-out seeds (:data:`waterrunner.runs.EVAL_SEED` + i, never trained on) with
+   :func:`waterrunner.baselines.evaluate` and the current VecNormalize statistics (read, not
+   updated), checkpoints, ``progress.csv`` and a progress bar on stderr;
+5. the run folder (:mod:`waterrunner.runs`): ``config.yml``, ``command.txt``, ``model.zip``,
+   ``vecnormalize.pkl``, ``progress.csv``, ``curves.png``.
+
+Why the script is here and ``training/ppo.py`` only calls it: ``waterrunner train`` must run
+from the installed package, and an installed package cannot import a file of the
+repository's ``training/`` folder (it is not part of the wheel). The hyperparameter files stay
+in ``training/hyperparams/``, found through the source tree of the (editable) install or given
+with ``--hyperparams``. Torch and SB3 are imported at the top of this module, so
+``waterrunner`` imports it only when ``train`` runs (its parser comes from
+:mod:`waterrunner.runs`, which is light).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import importlib.metadata
+import importlib.util
+import shlex
+import sys
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import gymnasium
+import numpy as np
+import torch
+from gymnasium.vector import AutoresetMode
+from stable_baselines3 import PPO, SAC
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.logger import configure
+from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+from waterrunner import runs
+from waterrunner._json import jsonable
+from waterrunner.baselines import evaluate
+from waterrunner.errors import InvalidParameterError
+from waterrunner.evaluation import Sb3Policy
+from waterrunner.runs import EVAL_SEED, PROGRESS_COLUMNS, TrainConfig
+from waterrunner.sb3 import Sb3VecEnv
+
+__all__ = ["RunCallback", "main", "make_env", "parse_args", "plot_curves", "train"]
+
+ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC}
+#: ``policy_kwargs.activation_fn`` by name (a YAML file cannot hold a class).
+ACTIVATIONS = {
+    "tanh": torch.nn.Tanh,
+    "relu": torch.nn.ReLU,
+    "elu": torch.nn.ELU,
+    "leaky_relu": torch.nn.LeakyReLU,
+}
+
+
+# --------------------------------------------------------------------------------------------
+# 1. arguments
+
+
+def parse_args(argv: Sequence[str] | None = None, prog: str | None = None) -> TrainConfig:
+    """The command line as a :class:`TrainConfig` (one flag per field)."""
+    description = (__doc__ or "").splitlines()[0].replace("``", "")
+    parser = argparse.ArgumentParser(prog=prog, description=description)
+    runs.add_config_arguments(parser)
+    return runs.config_from_args(parser.parse_args(argv))
+
+
+# --------------------------------------------------------------------------------------------
+# 2. envs
+
+
+def make_env(
+    env_id: str,
+    num_envs: int,
+    seed: int,
+    env_kwargs: Mapping[str, Any],
+    normalize: Mapping[str, Any],
+    gamma: float,
+    num_threads: int | None = None,
+) -> VecNormalize:
+    """``num_envs`` robots of ``env_id`` as SB3's VecEnv: the native vector env (env i's first
+    reset with ``seed + i``), VecMonitor, VecNormalize (``normalize``: its arguments; its
+    ``gamma`` defaults to the algorithm's). ``env_kwargs`` go to the env unchanged."""
+    try:
+        vector = gymnasium.make_vec(
+            env_id,
+            num_envs=num_envs,
+            vectorization_mode="vector_entry_point",
+            autoreset_mode=AutoresetMode.SAME_STEP,
+            num_threads=num_threads,
+            **env_kwargs,
+        )
+    except TypeError as err:  # an unknown env argument
+        raise InvalidParameterError(f"env_kwargs: {err}", "env_kwargs") from None
+    except gymnasium.error.Error as err:  # e.g. an unknown env id
+        raise InvalidParameterError(f"env: {err}", "env") from None
+    venv = VecMonitor(Sb3VecEnv(vector), info_keywords=("is_success",))
+    venv = VecNormalize(venv, **{"gamma": gamma, **normalize})
+    venv.seed(seed)
+    return venv
+
+
+# --------------------------------------------------------------------------------------------
+# 3. (the model is made in train())
+# 4. the callback
+
+
+class _Bar:
+    """Progress on stderr: tqdm when installed, else a line at every evaluation."""
+
+    def __init__(self, total: int, title: str, enabled: bool) -> None:
+        self.total, self.title, self.enabled = total, title, enabled
+        self.tqdm = None
+        if enabled:
+            try:
+                from tqdm import tqdm
+            except ImportError:
+                pass
+            else:
+                self.tqdm = tqdm(total=total, desc=title, unit="step", file=sys.stderr)
+
+    def update(self, timesteps: int, text: str = "", line: bool = False) -> None:
+        if self.tqdm is not None:
+            if text:
+                self.tqdm.set_postfix_str(text, refresh=False)
+            self.tqdm.update(min(timesteps, self.total) - self.tqdm.n)
+        elif self.enabled and line:
+            print(f"{self.title}: {timesteps}/{self.total} steps  {text}", file=sys.stderr)
+
+    def close(self) -> None:
+        if self.tqdm is not None:
+            self.tqdm.close()
+
+
+class RunCallback(BaseCallback):
+    """Measures the wall-clock time of rollouts and updates (an update runs between the end
+    of one rollout and the start of the next), and at the end of a rollout, every
+    ``eval_freq`` env steps (and before the first and after the last), evaluates the policy
+    on the held-out seeds, writes a row of ``progress.csv`` and saves a checkpoint every
+    ``checkpoint_freq`` steps."""
+
+    def __init__(
+        self,
+        run_dir: Path,
+        total_timesteps: int,
+        eval_freq: int,
+        eval_episodes: int,
+        eval_terrain: Any,
+        eval_env_kwargs: Mapping[str, Any],
+        eval_max_steps: int | None,
+        checkpoint_freq: int,
+        num_threads: int | None,
+        progress: bool,
+    ) -> None:
+        super().__init__()
+        self.run_dir = run_dir
+        self.total = total_timesteps
+        self.eval_freq, self.eval_episodes = eval_freq, eval_episodes
+        self.eval_terrain, self.eval_env_kwargs = eval_terrain, dict(eval_env_kwargs)
+        self.eval_max_steps = eval_max_steps
+        self.checkpoint_freq = checkpoint_freq
+        self.num_threads = num_threads
+        self.bar = _Bar(total_timesteps, run_dir.name, progress)
+        self.rollout_s = self.update_s = self.eval_s = 0.0
+        self.train_episodes = 0
+        self.rows: list[dict[str, Any]] = []
+        self._t0 = self._rollout_start = 0.0
+        self._update_start: float | None = None
+        self._next_eval = eval_freq
+        self._next_checkpoint = checkpoint_freq
+        self._file: Any = None
+        self._writer: Any = None
+
+    # -- SB3's hooks
+
+    def _on_training_start(self) -> None:
+        self._t0 = time.perf_counter()
+        self._file = (self.run_dir / "progress.csv").open("w", newline="", encoding="utf-8")
+        self._writer = csv.DictWriter(self._file, fieldnames=PROGRESS_COLUMNS)
+        self._writer.writeheader()
+        self.evaluate()  # the untrained policy: the first point of the learning curve
+
+    def _on_rollout_start(self) -> None:
+        now = time.perf_counter()
+        if self._update_start is not None:
+            self.update_s += now - self._update_start
+        self._rollout_start = now
+
+    def _on_step(self) -> bool:
+        self.train_episodes += int(np.sum(self.locals.get("dones", 0)))
+        self.bar.update(self.num_timesteps)
+        return True
+
+    def _on_rollout_end(self) -> None:
+        self.rollout_s += time.perf_counter() - self._rollout_start
+        if self.num_timesteps >= self._next_eval:
+            while self._next_eval <= self.num_timesteps:
+                self._next_eval += self.eval_freq
+            self.evaluate()
+        if self.checkpoint_freq and self.num_timesteps >= self._next_checkpoint:
+            while self._next_checkpoint <= self.num_timesteps:
+                self._next_checkpoint += self.checkpoint_freq
+            self.checkpoint()
+        self._update_start = time.perf_counter()  # what follows, until the next rollout
+
+    def _on_training_end(self) -> None:
+        if self._update_start is not None:
+            self.update_s += time.perf_counter() - self._update_start
+            self._update_start = None
+        if not self.rows or self.rows[-1]["timesteps"] != self.num_timesteps:
+            self.evaluate()
+
+    # -- the work
+
+    def evaluate(self) -> dict[str, Any]:
+        """Evaluate on the held-out seeds, append a row to ``progress.csv``."""
+        t = time.perf_counter()
+        normalizer = self.model.get_vec_normalize_env()
+        policy = Sb3Policy(self.model, normalizer, name=self.run_dir.name)
+        result = evaluate(
+            policy,
+            episodes=self.eval_episodes,
+            terrain=self.eval_terrain,
+            seed=EVAL_SEED,
+            num_threads=self.num_threads,
+            max_episode_steps=self.eval_max_steps,
+            env_kwargs=self.eval_env_kwargs,
+        )
+        self.eval_s += time.perf_counter() - t
+        s = result.summary()
+        episodes = list(self.model.ep_info_buffer or [])
+        row = {
+            "timesteps": self.num_timesteps,
+            "wall_s": round(time.perf_counter() - self._t0, 3),
+            "rollout_s": round(self.rollout_s, 3),
+            "update_s": round(self.update_s, 3),
+            "eval_s": round(self.eval_s, 3),
+            "train_episodes": self.train_episodes,
+            "train_return_mean": _mean([e["r"] for e in episodes]),
+            "train_length_mean": _mean([e["l"] for e in episodes]),
+            "eval_success_rate": s["success_rate"],
+            "eval_progress_mean": s["progress_mean"],
+            "eval_distance_mean": s["distance_mean"],
+            "eval_speed_mean": s["speed_mean"],
+            "eval_cot": s["cot"],
+            "eval_flipped": s["fractions"]["flipped"],
+            "eval_sank": s["fractions"]["sank"],
+            "eval_timeout": s["fractions"]["timeout"],
+        }
+        self.rows.append(row)
+        if self._writer is not None:
+            self._writer.writerow(row)
+            self._file.flush()
+        text = f"success {100 * s['success_rate']:.0f}%, progress {s['progress_mean']:.2f}"
+        self.bar.update(self.num_timesteps, text, line=True)
+        return row
+
+    def checkpoint(self) -> None:
+        folder = self.run_dir / "checkpoints"
+        folder.mkdir(exist_ok=True)
+        self.model.save(folder / f"model_{self.num_timesteps}.zip")
+        normalizer = self.model.get_vec_normalize_env()
+        if normalizer is not None:
+            normalizer.save(str(folder / f"vecnormalize_{self.num_timesteps}.pkl"))
+
+    def close(self) -> None:
+        self.bar.close()
+        if self._file is not None:
+            self._file.close()
+            self._file = None
+
+
+def _mean(values: Sequence[float]) -> float:
+    return float(np.mean(values)) if len(values) else float("nan")
+
+
+def plot_curves(rows: Sequence[Mapping[str, Any]], path: Path, title: str) -> Path:
+    """The learning curve: evaluation success rate and progress, cost of transport, and the
+    training return against env steps."""
+    from matplotlib.figure import Figure
+
+    from waterrunner.paper._common import save_figure
+
+    steps = [r["timesteps"] for r in rows]
+    fig = Figure(figsize=(10, 6.5), layout="constrained")
+    axes = fig.subplots(2, 2, sharex=True)
+    panels = [
+        (axes[0, 0], "eval_success_rate", "success rate (held-out seeds)"),
+        (axes[0, 1], "eval_progress_mean", "progress (fraction of track, or m)"),
+        (axes[1, 0], "eval_cot", "electrical cost of transport"),
+        (axes[1, 1], "train_return_mean", "training return (last 100 episodes)"),
+    ]
+    for ax, key, label in panels:
+        values = [float(r[key]) for r in rows]
+        ax.plot(steps, [v if np.isfinite(v) else np.nan for v in values], marker="o", ms=3)
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    for ax in axes[1]:
+        ax.set_xlabel("env steps")
+    fig.suptitle(title, fontsize=10)
+    save_figure(fig, path)
+    return path
+
+
+# --------------------------------------------------------------------------------------------
+# 5. the run
+
+
+def train(cfg: TrainConfig, command: str | None = None) -> Path:
+    """Train one run as ``cfg`` says and return its folder (see the module docs).
+
+    Raises:
+        InvalidParameterError: naming the bad argument (a field of ``cfg``, ``hyperparams``,
+            ``hyperparam`` or an env argument).
+    """
+    # -- hyperparameters and the resolved arguments
+    hp_file = cfg.hyperparams or runs.default_hyperparams_file(cfg.algo)
+    hp = runs.load_hyperparams(hp_file, cfg.env, cfg.hyperparam)
+    num_envs = cfg.num_envs or hp.n_envs
+    timesteps = cfg.timesteps or hp.n_timesteps
+    if cfg.seed + num_envs > EVAL_SEED:
+        raise InvalidParameterError(
+            f"seed: the training seeds {cfg.seed} … {cfg.seed + num_envs - 1} reach the "
+            f"evaluation seeds (from {EVAL_SEED})",
+            "seed",
+        )
+    env_kwargs = {**hp.env_kwargs, **cfg.env_kwargs}
+    algo_kwargs = dict(hp.algo_kwargs)
+    policy_kwargs = dict(algo_kwargs.pop("policy_kwargs", None) or {})
+    if isinstance(policy_kwargs.get("activation_fn"), str):
+        name = policy_kwargs["activation_fn"]
+        if name not in ACTIVATIONS:
+            raise InvalidParameterError(
+                f"hyperparams: activation_fn must be one of {sorted(ACTIVATIONS)}, got {name!r}",
+                "hyperparams",
+            )
+        policy_kwargs["activation_fn"] = ACTIVATIONS[name]
+    gamma = float(algo_kwargs.get("gamma", 0.99))
+    torch.set_num_threads(cfg.torch_threads)
+
+    # -- envs (the env checks env_kwargs before anything is written)
+    venv = make_env(cfg.env, num_envs, cfg.seed, env_kwargs, hp.normalize, gamma, cfg.num_threads)
+    run_dir = runs.new_run_dir(cfg.out, cfg.env, cfg.algo, cfg.seed)
+
+    # -- the model
+    algorithm = ALGORITHMS[cfg.algo]
+    try:
+        model = algorithm(
+            hp.policy,
+            venv,
+            seed=cfg.seed,
+            device=cfg.device,
+            verbose=0,
+            policy_kwargs=policy_kwargs,
+            **algo_kwargs,
+        )
+    except TypeError as err:  # an entry of the file that is no argument of the algorithm
+        venv.close()
+        run_dir.rmdir()
+        flag = "hyperparam" if any(f"'{k}'" in str(err) for k in cfg.hyperparam) else "hyperparams"
+        raise InvalidParameterError(f"{flag}: {algorithm.__name__}: {err}", flag) from None
+    formats = ["csv"]
+    tensorboard = importlib.util.find_spec("tensorboard") is not None
+    if tensorboard:
+        formats.append("tensorboard")
+    model.set_logger(configure(str(run_dir / "sb3"), formats))
+
+    # -- what the run folder records before training
+    config = {
+        "env": cfg.env,
+        "algo": cfg.algo,
+        "seed": cfg.seed,
+        "timesteps": timesteps,
+        "num_envs": num_envs,
+        "training_seeds": [cfg.seed, cfg.seed + num_envs - 1],
+        "out": cfg.out,
+        "run_dir": str(run_dir),
+        "hyperparams_file": str(hp.file),
+        "hyperparam_overrides": cfg.hyperparam,
+        "policy": hp.policy,
+        "algo_kwargs": {**hp.algo_kwargs},
+        "normalize": {"gamma": gamma, **hp.normalize},
+        "env_kwargs": env_kwargs,
+        "eval": {
+            "freq": cfg.eval_freq,
+            "episodes": cfg.eval_episodes,
+            "seed": EVAL_SEED,
+            "terrain": env_kwargs.get("terrain", venv.get_attr("config")[0]["terrain"]),
+            "max_episode_steps": env_kwargs.get("max_episode_steps"),
+        },
+        "checkpoint_freq": cfg.checkpoint_freq,
+        "num_threads": cfg.num_threads,
+        "torch_threads": cfg.torch_threads,
+        "device": cfg.device,
+        "tensorboard": tensorboard,
+        "env_config": venv.get_attr("config")[0],
+        "versions": {
+            name: importlib.metadata.version(name)
+            for name in ("waterrunner", "stable_baselines3", "torch", "gymnasium", "numpy")
+        }
+        | {"python": sys.version.split()[0]},
+        "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+    }
+    runs.write_config(run_dir / "config.yml", jsonable(config))
+    command = command if command is not None else shlex.join(sys.orig_argv)
+    (run_dir / "command.txt").write_text(f"{command}\n# cwd: {Path.cwd()}\n", encoding="utf-8")
+
+    # -- training
+    callback = RunCallback(
+        run_dir,
+        timesteps,
+        eval_freq=cfg.eval_freq,
+        eval_episodes=cfg.eval_episodes,
+        eval_terrain=config["eval"]["terrain"],
+        eval_env_kwargs={
+            k: v for k, v in env_kwargs.items() if k not in ("terrain", "max_episode_steps")
+        },
+        eval_max_steps=env_kwargs.get("max_episode_steps"),
+        checkpoint_freq=cfg.checkpoint_freq,
+        num_threads=cfg.num_threads,
+        progress=cfg.progress,
+    )
+    try:
+        model.learn(total_timesteps=timesteps, callback=callback, progress_bar=False)
+    finally:  # also when interrupted: keep what was learnt
+        callback.close()
+        model.save(run_dir / "model.zip")
+        venv.save(str(run_dir / "vecnormalize.pkl"))
+        if callback.rows:
+            plot_curves(callback.rows, run_dir / "curves.png", run_dir.name)
+        venv.close()
+    busy = callback.rollout_s + callback.update_s
+    share = 100 * callback.update_s / busy if busy > 0 else float("nan")
+    print(
+        f"{run_dir}: {model.num_timesteps} steps; rollouts {callback.rollout_s:.1f} s, "
+        f"updates {callback.update_s:.1f} s ({share:.0f}% of both), evaluation "
+        f"{callback.eval_s:.1f} s",
+        file=sys.stderr,
+    )
+    return run_dir
+
+
+def main(argv: Sequence[str] | None = None, prog: str | None = None) -> int:
+    """``python training/ppo.py ...``: train, print the run folder; exit 2 on a bad
+    argument, 130 when interrupted (the run so far is saved)."""
+    cfg = None
+    prog = prog or Path(sys.argv[0]).name
+    try:
+        cfg = parse_args(argv, prog)
+        print(train(cfg))
+    except InvalidParameterError as err:
+        flag = runs.flag_for_error(err)
+        print(f"{prog}: error: {f'argument {flag}: ' if flag else ''}{err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted; the run so far is saved", file=sys.stderr)
+        return 130
+    return 0

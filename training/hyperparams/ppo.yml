@@ -1,0 +1,30 @@
+# PPO hyperparameters (rl-baselines3-zoo style: env id -> entries; read by waterrunner.runs).
+# n_envs, n_timesteps, policy, normalize (VecNormalize's arguments) and env_kwargs (passed to
+# the env unchanged) belong to the run; every other key is an argument of SB3's PPO.
+# Floats need a dot (3.0e-4, not 3e-4): see waterrunner._yaml.
+#
+# Sized for a 2-core machine: 16 robots x 256 steps = 4096 env steps per rollout, 4 epochs of
+# 4 minibatches of 1024, so that the update costs little against the rollout.
+# Measured split: TIMING
+WaterRunner-v0:
+  n_envs: 16
+  n_timesteps: 2000000
+  policy: MlpPolicy
+  n_steps: 256
+  batch_size: 1024
+  n_epochs: 4
+  learning_rate: 3.0e-4
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  policy_kwargs:
+    net_arch: {"pi": [64, 64], "vf": [64, 64]}
+    activation_fn: tanh
+  normalize:
+    norm_obs: true
+    norm_reward: true
+    clip_obs: 10.0
+  env_kwargs: {}
