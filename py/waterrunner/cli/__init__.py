@@ -17,11 +17,16 @@ Subcommands::
     waterrunner baselines [--terrain ground|water|mixed|all] [--episodes N] [--seed S]
                           [--gaits GAIT ...] [--freqs 1:12] [--threads K] [--out DIR]
                           [--json] ... (see waterrunner.cli.baselines)
+    waterrunner train [--algo ppo|sac] [--timesteps N] [--seed S] [--num-envs N] [--out runs/]
+                      [--env-kwarg KEY=JSON ...] ... (see waterrunner.cli.train)
+    waterrunner evaluate --policy RUN_DIR|MODEL.zip|GAIT@HZ [--episodes 100] [--terrain KIND]
+                         [--seed S] [--json] [--out DIR] ... (see waterrunner.cli.evaluate)
 
 One module per group of commands (:mod:`~waterrunner.cli.params`,
 :mod:`~waterrunner.cli.simulate`, :mod:`~waterrunner.cli.stability`,
 :mod:`~waterrunner.cli.paper`, :mod:`~waterrunner.cli.record`,
-:mod:`~waterrunner.cli.baselines`), each adding its parsers with a ``handler``; what they share
+:mod:`~waterrunner.cli.baselines`, :mod:`~waterrunner.cli.train`,
+:mod:`~waterrunner.cli.evaluate`), each adding its parsers with a ``handler``; what they share
 is :mod:`waterrunner.cli._args`. This package imports the command modules, never the reverse.
 
 ``paper`` is a group: each paper reproduction (``ground``, ``water``, ``stability``) is one
@@ -47,7 +52,16 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from waterrunner import _core
-from waterrunner.cli import baselines, paper, params, record, simulate, stability
+from waterrunner.cli import (
+    baselines,
+    evaluate,
+    paper,
+    params,
+    record,
+    simulate,
+    stability,
+    train,
+)
 from waterrunner.cli._args import PROG, UsageError
 from waterrunner.cli.paper import PAPER_COMMANDS
 from waterrunner.errors import InvalidParameterError, WaterrunnerError
@@ -63,6 +77,8 @@ COMMANDS: tuple[Callable[[Any], None], ...] = (
     stability.add_stability_map,
     record.add_record,
     baselines.add_baselines,
+    train.add_train,
+    evaluate.add_evaluate,
     simulate.add_water,
     simulate.add_min_freq,
     paper.add_paper,

@@ -1,0 +1,209 @@
+"""The ``waterrunner evaluate`` command: a learned policy against the fixed-gait baselines.
+
+::
+
+    waterrunner evaluate --policy RUN_DIR|MODEL.zip|GAIT@HZ [--vecnormalize PKL]
+                         [--episodes 100] [--terrain ground|water|mixed] [--seed S]
+                         [--max-steps N] [--gaits GAIT ...] [--freqs 1:12] [--best GAIT@HZ]
+                         [--switch GROUND@HZ,WATER@HZ] [--env-kwarg KEY=JSON ...]
+                         [--threads K] [--out DIR] [--quiet] [--json]
+
+The policy runs ``--episodes`` episodes on the held-out seeds (env i reset with ``--seed`` + i,
+default :data:`waterrunner.runs.EVAL_SEED`), with the env arguments of its run (a run folder's
+``config.yml``; ``--env-kwarg`` over them) and, by default, its training terrain and time
+limit. The best fixed gait and the surface-switching baseline run on the same seeds: searched
+over ``--gaits`` × ``--freqs`` (every gait at 1–12 Hz by default: on 2 cores a few minutes at
+100 episodes) unless ``--best`` and ``--switch`` give them. Prints the markdown report (the
+numbers of ``waterrunner baselines``, and the commanded frequency and phase offsets on ground
+and on water); ``--json``: everything as JSON; ``--out DIR`` also writes ``evaluation.md``,
+``evaluation.json`` and ``evaluation.png``. Definitions: :mod:`waterrunner.evaluation`.
+
+Stable-baselines3 is imported only to load a model; matplotlib only with ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from waterrunner import runs
+from waterrunner.baselines import DEFAULT_FREQS, DEFAULT_GAITS, TERRAINS, SurfaceSwitching
+from waterrunner.cli._args import UsageError, api_errors, positive_int, print_json
+from waterrunner.cli.baselines import _freq_list, _gait_list, _seed
+from waterrunner.errors import InvalidParameterError
+from waterrunner.viz.policies import FixedGait
+
+__all__ = ["add_evaluate"]
+
+#: API fields → this command's flags, for error messages (env arguments: ``--env-kwarg``).
+_FLAGS = {
+    "policy": "--policy",
+    "vecnormalize": "--vecnormalize",
+    "episodes": "--episodes",
+    "seed": "--seed",
+    "terrain": "--terrain",
+    "terrains": "--terrain",
+    "max_episode_steps": "--max-steps",
+    "gaits": "--gaits",
+    "freqs": "--freqs",
+    "num_threads": "--threads",
+    "best": "--best",
+    "switching": "--switch",
+    "out_dir": "--out",
+}
+
+
+def _gait(text: str) -> FixedGait:
+    try:
+        return FixedGait.parse(text)
+    except InvalidParameterError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+
+
+def _switch(text: str) -> SurfaceSwitching:
+    ground, sep, water = text.partition(",")
+    if not sep:
+        raise argparse.ArgumentTypeError(f"expected GROUND@HZ,WATER@HZ, got {text!r}")
+    return SurfaceSwitching(_gait(ground.strip()), _gait(water.strip()))
+
+
+def add_evaluate(sub: Any) -> None:
+    """Add ``evaluate`` to the top-level subparsers."""
+    p = sub.add_parser(
+        "evaluate",
+        help="a learned policy (run folder, SB3 model or GAIT@HZ) against the best fixed gait "
+        "and the surface-switching baseline, on held-out seeds",
+        description="Evaluate a policy on the held-out seeds with the numbers of `waterrunner "
+        "baselines` (success, progress, speed, electrical cost of transport, failure modes "
+        "and where), side by side with the best fixed gait and the surface-switching "
+        "baseline on the same seeds, and what it commands on ground and on water.",
+    )
+    p.add_argument(
+        "--policy",
+        required=True,
+        metavar="RUN_DIR|MODEL.zip|GAIT@HZ",
+        help="a run folder of `waterrunner train` (model + VecNormalize), an SB3 model file, "
+        "or a fixed gait such as trot@9",
+    )
+    p.add_argument(
+        "--vecnormalize",
+        metavar="PKL",
+        help="with MODEL.zip: the VecNormalize statistics it was trained with (default: none)",
+    )
+    p.add_argument("--episodes", type=positive_int, default=100, metavar="N", help="default: 100")
+    p.add_argument(
+        "--terrain",
+        choices=TERRAINS,
+        help="track (default: the run's training terrain, else mixed)",
+    )
+    p.add_argument(
+        "--seed",
+        type=_seed,
+        default=runs.EVAL_SEED,
+        metavar="S",
+        help=f"env i is reset with S + i (default: {runs.EVAL_SEED}, the held-out seeds)",
+    )
+    p.add_argument(
+        "--max-steps",
+        type=positive_int,
+        metavar="N",
+        help="time limit in control steps (default: the run's, else 400)",
+    )
+    p.add_argument(
+        "--gaits",
+        type=_gait_list,
+        nargs="+",
+        default=[list(DEFAULT_GAITS)],
+        metavar="GAIT",
+        help="gaits searched for the baselines (default: trot pace bound pronk)",
+    )
+    p.add_argument(
+        "--freqs",
+        type=_freq_list,
+        nargs="+",
+        default=[list(DEFAULT_FREQS)],
+        metavar="HZ",
+        help="frequencies searched for the baselines, START:STOP[:STEP] or a,b (default: 1:12)",
+    )
+    p.add_argument("--best", type=_gait, metavar="GAIT@HZ", help="the best fixed gait, given")
+    p.add_argument(
+        "--switch",
+        type=_switch,
+        metavar="GROUND@HZ,WATER@HZ",
+        help="the surface-switching baseline's gaits, given",
+    )
+    p.add_argument(
+        "--env-kwarg",
+        type=runs.key_json,
+        action="append",
+        default=[],
+        metavar="KEY=JSON",
+        help="an env argument over the run's (repeatable)",
+    )
+    p.add_argument(
+        "--threads", type=positive_int, metavar="K", help="threads of each batch (default: all)"
+    )
+    p.add_argument(
+        "--out", metavar="DIR", help="write evaluation.md, evaluation.json, evaluation.png here"
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+    p.add_argument("--json", action="store_true", help="print everything as JSON")
+    p.set_defaults(handler=_cmd_evaluate)
+
+
+def _cmd_evaluate(args: argparse.Namespace) -> int:
+    from waterrunner._core import default_env_config
+    from waterrunner.evaluation import compare, load_learned_policy
+
+    out = None
+    if args.out is not None:
+        out = Path(args.out)
+        if out.exists() and not out.is_dir():
+            raise UsageError(args.prog, f"argument --out: {args.out!r} is not a directory")
+    flags = {key: "--env-kwarg" for key in default_env_config()} | _FLAGS
+    with api_errors(args, flags):
+        try:
+            loaded = load_learned_policy(args.policy, args.vecnormalize, dict(args.env_kwarg))
+        except ImportError as err:  # a model needs the rl extra
+            message = f"loading a model needs the rl extra (pip install 'waterrunner[rl]'): {err}"
+            raise UsageError(args.prog, message) from None
+        result = compare(
+            loaded,
+            episodes=args.episodes,
+            terrain=args.terrain,
+            seed=args.seed,
+            gaits=[g for group in args.gaits for g in group],
+            freqs=[f for group in args.freqs for f in group],
+            best=args.best,
+            switching=args.switch,
+            max_episode_steps=args.max_steps,
+            num_threads=args.threads,
+            progress=not args.quiet and not args.json,
+        )
+    data = result.to_dict()
+    markdown = result.markdown()
+    files: dict[str, str] = {}
+    if out is not None:
+        from waterrunner._json import jsonable
+        from waterrunner.evaluation import plot_comparison
+
+        out.mkdir(parents=True, exist_ok=True)
+        files = {
+            "evaluation_md": str(out / "evaluation.md"),
+            "evaluation_json": str(out / "evaluation.json"),
+            "evaluation_png": str(out / "evaluation.png"),
+        }
+        data["files"] = files
+        (out / "evaluation.md").write_text(markdown, encoding="utf-8")
+        text = json.dumps(jsonable(data), indent=2, allow_nan=False) + "\n"
+        (out / "evaluation.json").write_text(text, encoding="utf-8")
+        plot_comparison(result, out / "evaluation.png")
+    if args.json:
+        print_json(data)
+        return 0
+    print(markdown, end="")
+    for name, path in files.items():
+        print(f"wrote {name}: {path}")
+    return 0
