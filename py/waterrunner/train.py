@@ -13,10 +13,11 @@
    ``VecMonitor`` (episode returns) and ``VecNormalize`` (observations and rewards, as the
    file says);
 3. the model (PPO or SAC);
-4. :class:`RunCallback`: the time spent in rollouts and in updates, evaluations on the
-   held-out seeds (:data:`waterrunner.runs.EVAL_SEED` + i, never trained on) with
-   :func:`waterrunner.baselines.evaluate` and the current VecNormalize statistics (read, not
-   updated), checkpoints, ``progress.csv`` and a progress bar on stderr;
+4. :class:`RunCallback`: the time spent in rollouts and in updates; evaluations, after an
+   update and of the final model, on the held-out seeds (:data:`waterrunner.runs.EVAL_SEED`
+   + i, never trained on) with :func:`waterrunner.baselines.evaluate` and the current
+   VecNormalize statistics (read, not updated); checkpoints, ``progress.csv`` and a progress
+   bar on stderr;
 5. the run folder (:mod:`waterrunner.runs`): ``config.yml``, ``command.txt``, ``model.zip``,
    ``vecnormalize.pkl``, ``progress.csv``, ``curves.png``.
 
@@ -152,11 +153,12 @@ class _Bar:
 
 
 class RunCallback(BaseCallback):
-    """Measures the wall-clock time of rollouts and updates (an update runs between the end
-    of one rollout and the start of the next), and at the end of a rollout, every
-    ``eval_freq`` env steps (and before the first and after the last), evaluates the policy
-    on the held-out seeds, writes a row of ``progress.csv`` and saves a checkpoint every
-    ``checkpoint_freq`` steps."""
+    """Measures the wall-clock time of rollouts and of updates (an update runs between the end
+    of one rollout and the start of the next); after an update, at the start of a rollout,
+    every ``eval_freq`` env steps (and before training and after the last update), evaluates
+    the policy on the held-out seeds and writes a row of ``progress.csv``, and saves a
+    checkpoint every ``checkpoint_freq`` steps. The time spent evaluating and saving counts
+    as neither rollout nor update."""
 
     def __init__(
         self,
@@ -200,18 +202,9 @@ class RunCallback(BaseCallback):
         self.evaluate()  # the untrained policy: the first point of the learning curve
 
     def _on_rollout_start(self) -> None:
-        now = time.perf_counter()
-        if self._update_start is not None:
-            self.update_s += now - self._update_start
-        self._rollout_start = now
-
-    def _on_step(self) -> bool:
-        self.train_episodes += int(np.sum(self.locals.get("dones", 0)))
-        self.bar.update(self.num_timesteps)
-        return True
-
-    def _on_rollout_end(self) -> None:
-        self.rollout_s += time.perf_counter() - self._rollout_start
+        if self._update_start is not None:  # the update since the last rollout is over
+            self.update_s += time.perf_counter() - self._update_start
+            self._update_start = None
         if self.num_timesteps >= self._next_eval:
             while self._next_eval <= self.num_timesteps:
                 self._next_eval += self.eval_freq
@@ -220,14 +213,24 @@ class RunCallback(BaseCallback):
             while self._next_checkpoint <= self.num_timesteps:
                 self._next_checkpoint += self.checkpoint_freq
             self.checkpoint()
-        self._update_start = time.perf_counter()  # what follows, until the next rollout
+        self._rollout_start = time.perf_counter()
+
+    def _on_step(self) -> bool:
+        self.train_episodes += int(np.sum(self.locals.get("dones", 0)))
+        self.bar.update(self.num_timesteps)
+        return True
+
+    def _on_rollout_end(self) -> None:
+        now = time.perf_counter()
+        self.rollout_s += now - self._rollout_start
+        self._update_start = now  # what follows, until the next rollout, is the update
 
     def _on_training_end(self) -> None:
         if self._update_start is not None:
             self.update_s += time.perf_counter() - self._update_start
             self._update_start = None
         if not self.rows or self.rows[-1]["timesteps"] != self.num_timesteps:
-            self.evaluate()
+            self.evaluate()  # the final model, as saved
 
     # -- the work
 
@@ -447,6 +450,7 @@ def train(cfg: TrainConfig, command: str | None = None) -> Path:
         venv.save(str(run_dir / "vecnormalize.pkl"))
         if callback.rows:
             plot_curves(callback.rows, run_dir / "curves.png", run_dir.name)
+        model.logger.close()
         venv.close()
     busy = callback.rollout_s + callback.update_s
     share = 100 * callback.update_s / busy if busy > 0 else float("nan")
