@@ -6,7 +6,10 @@
 # Sized for a 2-core machine: 8 robots, one gradient step per 8 env steps (train_freq 1 vector
 # step, gradient_steps 1). The reward is not normalised: the replay buffer would keep rewards
 # scaled by statistics that change while training (observations are, as for PPO).
-# Measured split: TIMING
+# Measured (2 shared cores, load ~3, torch 1 thread): `waterrunner train --algo sac
+# --timesteps 30000 --eval-freq 1000000 --eval-episodes 8 --checkpoint-freq 0`: rollouts
+# 10.5 s, updates 35.8 s (2500 gradient steps after the 10000 warm-up steps, 14 ms each), i.e.
+# updates 77 % of rollouts + updates: off-policy, the update dominates whatever the env speed.
 WaterRunner-v0:
   n_envs: 8
   n_timesteps: 1000000
