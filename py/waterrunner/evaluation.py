@@ -117,10 +117,10 @@ def check_spaces(model: Any, env_kwargs: Mapping[str, Any] | None = None, what: 
 
     obs_space, act_space = _env_spaces(env_kwargs or {})
     mobs, mact = model.observation_space, model.action_space
-    label = f" {what}" if what else ""
+    label = f" {what}:" if what else ""
     if not isinstance(mobs, spaces.Box) or mobs.shape != obs_space.shape:
         raise InvalidParameterError(
-            f"policy{label}: its observation space {mobs} does not match the env's "
+            f"policy:{label} its observation space {mobs} does not match the env's "
             f"{obs_space.shape} Box",
             "policy",
         )
@@ -131,7 +131,7 @@ def check_spaces(model: Any, env_kwargs: Mapping[str, Any] | None = None, what: 
         or not np.array_equal(mact.high, act_space.high)
     ):
         raise InvalidParameterError(
-            f"policy{label}: its action space {mact} does not match the env's {act_space}",
+            f"policy:{label} its action space {mact} does not match the env's {act_space}",
             "policy",
         )
 
