@@ -9,7 +9,7 @@ OUT    ?= out
 RUST_SOURCES := $(shell find env-core py/src -name '*.rs') Cargo.toml env-core/Cargo.toml py/Cargo.toml
 export PATH := $(CURDIR)/$(BIN):$(PATH)
 
-.PHONY: demo test test-rust test-python lint test-slow bench clean
+.PHONY: demo test test-rust test-python lint test-slow bench train clean
 
 $(BIN)/activate:
 	$(PYTHON) -m venv $(VENV)
@@ -42,6 +42,13 @@ test-python: $(VENV)/.installed
 
 test-slow: $(VENV)/.installed
 	$(PY) -m pytest -q -m slow
+
+# Gait learning with the default budget of training/hyperparams/ppo.yml (n_timesteps; about
+# 15 min on 2 cores): a run folder under runs/. Not part of `make test`.
+# More flags: make train TRAIN_ARGS="--seed 1 --env-kwarg terrain=water".
+TRAIN_ARGS ?=
+train: $(VENV)/.installed
+	$(BIN)/waterrunner train --algo ppo --out runs $(TRAIN_ARGS)
 
 # Speed figures of the README: criterion benches of env-core (about 30 s).
 bench:
