@@ -382,6 +382,14 @@ def test_a_policy_whose_spaces_do_not_match(tmp_path, capsys, obs_dim, act_dim, 
     assert f"argument --policy: policy: '{path}': its {what} space" in _bad(capsys, str(path))
 
 
+def test_bad_env_arguments_of_evaluate(run_dir, capsys):
+    for policy in ("trot@9", str(run_dir)):
+        err = _bad(capsys, policy, "--env-kwarg", "no_such_argument=1")
+        assert "argument --env-kwarg: env_kwargs: " in err
+        err = _bad(capsys, policy, "--env-kwarg", 'reward={"energy": -1}')
+        assert "argument --env-kwarg: " in err
+
+
 def test_bad_training_arguments_name_their_flag(tmp_path, capsys):
     cases = [
         (["--seed", str(runs.EVAL_SEED - 1), "--num-envs", "2"], "argument --seed"),

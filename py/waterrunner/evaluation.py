@@ -97,8 +97,13 @@ class Sb3Policy:
 
 
 def _env_spaces(env_kwargs: Mapping[str, Any]) -> tuple[Any, Any]:
+    """The env's spaces with ``env_kwargs`` (which this checks: a bad value or an unknown
+    argument raises :class:`InvalidParameterError`)."""
     kwargs = {k: v for k, v in env_kwargs.items() if k != "max_episode_steps"}
-    env = WaterRunnerVectorEnv(1, **kwargs)
+    try:
+        env = WaterRunnerVectorEnv(1, **kwargs)
+    except TypeError as err:  # an unknown argument
+        raise InvalidParameterError(f"env_kwargs: {err}", "env_kwargs") from None
     try:
         return env.single_observation_space, env.single_action_space
     finally:
@@ -306,6 +311,7 @@ def load_learned_policy(
         )
     if "@" in text and "/" not in text and not text.endswith(".zip"):
         gait = _parse_gait(text)
+        _env_spaces(extra)
         return LoadedPolicy(spec=text, kind="gait", policy=gait, gait=gait, env_kwargs=extra)
     if text.endswith(".zip"):
         raise InvalidParameterError(f"policy: no such model file {text!r}", "policy")

@@ -208,10 +208,10 @@ class TrainConfig:
             value = getattr(self, name)
             if value is not None and (isinstance(value, bool) or value < 1):
                 raise InvalidParameterError(f"{name} must be >= 1, got {value!r}", name)
-        for name in ("num_threads",):
-            value = getattr(self, name)
-            if value is not None and value < 1:
-                raise InvalidParameterError(f"{name} must be >= 1, got {value!r}", name)
+        if self.num_threads is not None and self.num_threads < 1:
+            raise InvalidParameterError(
+                f"num_threads must be >= 1, got {self.num_threads!r}", "num_threads"
+            )
         if self.checkpoint_freq < 0:
             raise InvalidParameterError(
                 f"checkpoint_freq must be >= 0, got {self.checkpoint_freq}", "checkpoint_freq"

@@ -231,6 +231,7 @@ class RunCallback(BaseCallback):
             self._update_start = None
         if not self.rows or self.rows[-1]["timesteps"] != self.num_timesteps:
             self.evaluate()  # the final model, as saved
+        self.logger.dump(self.num_timesteps)  # SB3 writes the rest with its next row
 
     # -- the work
 
@@ -270,6 +271,8 @@ class RunCallback(BaseCallback):
             "eval_timeout": s["fractions"]["timeout"],
         }
         self.rows.append(row)
+        for key in ("success_rate", "progress_mean", "speed_mean", "cot"):
+            self.logger.record(f"eval/{key}", row[f"eval_{key}"])  # SB3's log, TensorBoard
         if self._writer is not None:
             self._writer.writerow(row)
             self._file.flush()

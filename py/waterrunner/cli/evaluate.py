@@ -31,7 +31,7 @@ from typing import Any
 from waterrunner import runs
 from waterrunner.baselines import DEFAULT_FREQS, DEFAULT_GAITS, TERRAINS, SurfaceSwitching
 from waterrunner.cli._args import UsageError, api_errors, positive_int, print_json
-from waterrunner.cli.baselines import _freq_list, _gait_list, _seed
+from waterrunner.cli.baselines import _freq_list, _gait_list, _seed  # the same flags
 from waterrunner.errors import InvalidParameterError
 from waterrunner.viz.policies import FixedGait
 
@@ -52,6 +52,7 @@ _FLAGS = {
     "best": "--best",
     "switching": "--switch",
     "out_dir": "--out",
+    "env_kwargs": "--env-kwarg",
 }
 
 
@@ -180,7 +181,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
             switching=args.switch,
             max_episode_steps=args.max_steps,
             num_threads=args.threads,
-            progress=not args.quiet and not args.json,
+            progress=not args.quiet,
         )
     data = result.to_dict()
     markdown = result.markdown()
