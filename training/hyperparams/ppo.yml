@@ -5,10 +5,11 @@
 #
 # Sized for a 2-core machine: 16 robots x 256 steps = 4096 env steps per rollout, 4 epochs of
 # 4 minibatches of 1024, so that the update costs little against the rollout.
-# Measured (2 shared cores, load ~3, torch 1 thread): `waterrunner train --timesteps 122880
+# Measured (2 shared cores, torch 1 thread): `waterrunner train --timesteps 122880
 # --eval-freq 1000000 --eval-episodes 8 --checkpoint-freq 0` (30 rollouts, progress.csv's last
-# row): rollouts 44.9 s (2700 env steps/s), updates 2.3 s, i.e. updates 4.8 % of rollouts +
-# updates (evaluation 0.9 s, kept apart).
+# row; evaluation, 0.9 s, counted apart): at load ~3, rollouts 44.9 s (2700 env steps/s) and
+# updates 2.3 s, i.e. updates 4.8 % of rollouts + updates; at load ~1.3, rollouts 30.6 s
+# (4000 env steps/s) and updates 1.9 s, 5.8 %.
 WaterRunner-v0:
   n_envs: 16
   n_timesteps: 2000000
