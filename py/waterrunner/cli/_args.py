@@ -18,8 +18,9 @@ import json
 import math
 import re
 import sys
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Any
 
 from waterrunner._json import jsonable
@@ -32,6 +33,8 @@ __all__ = [
     "api_errors",
     "axis_values",
     "finite_float",
+    "freq_list",
+    "gait_list",
     "flag_for",
     "overrides",
     "param_assignment",
@@ -39,6 +42,8 @@ __all__ = [
     "positive_int",
     "print_json",
     "print_table",
+    "report",
+    "seed_value",
     "usage_error",
 ]
 
@@ -143,6 +148,75 @@ def print_table(rows: Sequence[Sequence[str]], headers: Sequence[str]) -> None:
     print(line(["-" * w for w in widths]))
     for r in rows:
         print(line(r))
+
+
+def gait_list(text: str) -> list[str]:
+    """``trot,bound``: gait names of :data:`waterrunner.viz.policies.GAITS`."""
+    from waterrunner.viz.policies import GAITS
+
+    names = [p.strip().lower() for p in text.split(",") if p.strip()]
+    for name in names:
+        if name not in GAITS:
+            raise argparse.ArgumentTypeError(
+                f"unknown gait {name!r} (choose from {', '.join(GAITS)})"
+            )
+    if not names:
+        raise argparse.ArgumentTypeError(f"expected a gait, got {text!r}")
+    return names
+
+
+def freq_list(text: str) -> list[float]:
+    """Frequencies (an axis, e.g. ``7:12``) within the action's range."""
+    from waterrunner import _core
+
+    values = parse_axis(text)
+    lo, hi = _core.FREQ_MIN_HZ, _core.FREQ_MAX_HZ
+    for f in values:
+        if not lo <= f <= hi:
+            raise argparse.ArgumentTypeError(f"{f:g} Hz is outside [{lo:g}, {hi:g}] Hz")
+    if not values:
+        raise argparse.ArgumentTypeError(f"expected frequencies, got {text!r}")
+    return values
+
+
+def seed_value(text: str) -> int:
+    """A seed: an int in [0, 2**64)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid integer: {text!r}") from None
+    if not 0 <= value < 2**64:
+        raise argparse.ArgumentTypeError(f"must be in [0, 2**64), got {value}")
+    return value
+
+
+def report(
+    args: argparse.Namespace,
+    name: str,
+    data: dict[str, Any],
+    markdown: str,
+    out: Path | None,
+    plot: Callable[[Path], None],
+) -> int:
+    """The end of a reporting command: with ``out``, write ``NAME.md``, ``NAME.json`` (``data``
+    with the file list) and ``NAME.png`` (by ``plot``) there; then print ``data`` as JSON
+    (``--json``) or the markdown and the files written."""
+    files: dict[str, str] = {}
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        files = {f"{name}_{ext}": str(out / f"{name}.{ext}") for ext in ("md", "json", "png")}
+        data["files"] = files
+        (out / f"{name}.md").write_text(markdown, encoding="utf-8")
+        text = json.dumps(jsonable(data), indent=2, allow_nan=False) + "\n"
+        (out / f"{name}.json").write_text(text, encoding="utf-8")
+        plot(out / f"{name}.png")
+    if args.json:
+        print_json(data)
+        return 0
+    print(markdown, end="")
+    for key, path in files.items():
+        print(f"wrote {key}: {path}")
+    return 0
 
 
 # --------------------------------------------------------------------------------------------

@@ -21,22 +21,21 @@ Matplotlib is imported only when ``--out`` is given.
 from __future__ import annotations
 
 import argparse
-import json
 from typing import Any
 
-from waterrunner import _core
 from waterrunner.baselines import DEFAULT_FREQS, DEFAULT_GAITS, TERRAINS, SurfaceSwitching
 from waterrunner.cli._args import (
     UsageError,
     add_param_option,
     api_errors,
-    parse_axis,
+    freq_list,
+    gait_list,
     positive_int,
-    print_json,
+    report,
+    seed_value,
 )
-from waterrunner.envs._common import SEED_LIMIT
 from waterrunner.errors import InvalidParameterError
-from waterrunner.viz.policies import GAITS, FixedGait
+from waterrunner.viz.policies import FixedGait
 
 __all__ = ["add_baselines"]
 
@@ -51,39 +50,6 @@ _FLAGS = {
     "max_episode_steps": "--max-steps",
     "out_dir": "--out",
 }
-
-
-def _gait_list(text: str) -> list[str]:
-    names = [p.strip().lower() for p in text.split(",") if p.strip()]
-    for name in names:
-        if name not in GAITS:
-            raise argparse.ArgumentTypeError(
-                f"unknown gait {name!r} (choose from {', '.join(GAITS)})"
-            )
-    if not names:
-        raise argparse.ArgumentTypeError(f"expected a gait, got {text!r}")
-    return names
-
-
-def _freq_list(text: str) -> list[float]:
-    values = parse_axis(text)
-    lo, hi = _core.FREQ_MIN_HZ, _core.FREQ_MAX_HZ
-    for f in values:
-        if not lo <= f <= hi:
-            raise argparse.ArgumentTypeError(f"{f:g} Hz is outside [{lo:g}, {hi:g}] Hz")
-    if not values:
-        raise argparse.ArgumentTypeError(f"expected frequencies, got {text!r}")
-    return values
-
-
-def _seed(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"invalid integer: {text!r}") from None
-    if not 0 <= value < SEED_LIMIT:
-        raise argparse.ArgumentTypeError(f"must be in [0, 2**64), got {value}")
-    return value
 
 
 def _switch(text: str) -> str | SurfaceSwitching:
@@ -126,14 +92,14 @@ def add_baselines(sub: Any) -> None:
     )
     p.add_argument(
         "--seed",
-        type=_seed,
+        type=seed_value,
         default=0,
         metavar="S",
         help="env i is reset with SEED + i (default: 0)",
     )
     p.add_argument(
         "--gaits",
-        type=_gait_list,
+        type=gait_list,
         nargs="+",
         default=[list(DEFAULT_GAITS)],
         metavar="GAIT",
@@ -141,7 +107,7 @@ def add_baselines(sub: Any) -> None:
     )
     p.add_argument(
         "--freqs",
-        type=_freq_list,
+        type=freq_list,
         nargs="+",
         default=[list(DEFAULT_FREQS)],
         metavar="HZ",
@@ -206,28 +172,10 @@ def _cmd_baselines(args: argparse.Namespace) -> int:
             env_kwargs={"params": params} if params else None,
             progress=not args.quiet,
         )
-    data = result.to_dict()
-    markdown = result.markdown()
-    files: dict[str, str] = {}
-    if out is not None:
-        from waterrunner._json import jsonable
+
+    def plot(path: Path) -> None:
         from waterrunner.baselines import plot_heatmap
 
-        out.mkdir(parents=True, exist_ok=True)
-        files = {
-            "baselines_md": str(out / "baselines.md"),
-            "baselines_json": str(out / "baselines.json"),
-            "baselines_png": str(out / "baselines.png"),
-        }
-        data["files"] = files
-        (out / "baselines.md").write_text(markdown, encoding="utf-8")
-        text = json.dumps(jsonable(data), indent=2, allow_nan=False) + "\n"
-        (out / "baselines.json").write_text(text, encoding="utf-8")
-        plot_heatmap(result, out / "baselines.png")
-    if args.json:
-        print_json(data)
-        return 0
-    print(markdown, end="")
-    for name, path in files.items():
-        print(f"wrote {name}: {path}")
-    return 0
+        plot_heatmap(result, path)
+
+    return report(args, "baselines", result.to_dict(), result.markdown(), out, plot)

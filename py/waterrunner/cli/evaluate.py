@@ -24,14 +24,20 @@ Stable-baselines3 is imported only to load a model; matplotlib only with ``--out
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 from typing import Any
 
 from waterrunner import runs
 from waterrunner.baselines import DEFAULT_FREQS, DEFAULT_GAITS, TERRAINS, SurfaceSwitching
-from waterrunner.cli._args import UsageError, api_errors, positive_int, print_json
-from waterrunner.cli.baselines import _freq_list, _gait_list, _seed  # the same flags
+from waterrunner.cli._args import (
+    UsageError,
+    api_errors,
+    freq_list,
+    gait_list,
+    positive_int,
+    report,
+    seed_value,
+)
 from waterrunner.errors import InvalidParameterError
 from waterrunner.viz.policies import FixedGait
 
@@ -101,7 +107,7 @@ def add_evaluate(sub: Any) -> None:
     )
     p.add_argument(
         "--seed",
-        type=_seed,
+        type=seed_value,
         default=runs.EVAL_SEED,
         metavar="S",
         help=f"env i is reset with S + i (default: {runs.EVAL_SEED}, the held-out seeds)",
@@ -114,7 +120,7 @@ def add_evaluate(sub: Any) -> None:
     )
     p.add_argument(
         "--gaits",
-        type=_gait_list,
+        type=gait_list,
         nargs="+",
         default=[list(DEFAULT_GAITS)],
         metavar="GAIT",
@@ -122,7 +128,7 @@ def add_evaluate(sub: Any) -> None:
     )
     p.add_argument(
         "--freqs",
-        type=_freq_list,
+        type=freq_list,
         nargs="+",
         default=[list(DEFAULT_FREQS)],
         metavar="HZ",
@@ -183,28 +189,10 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
             num_threads=args.threads,
             progress=not args.quiet,
         )
-    data = result.to_dict()
-    markdown = result.markdown()
-    files: dict[str, str] = {}
-    if out is not None:
-        from waterrunner._json import jsonable
+
+    def plot(path: Path) -> None:
         from waterrunner.evaluation import plot_comparison
 
-        out.mkdir(parents=True, exist_ok=True)
-        files = {
-            "evaluation_md": str(out / "evaluation.md"),
-            "evaluation_json": str(out / "evaluation.json"),
-            "evaluation_png": str(out / "evaluation.png"),
-        }
-        data["files"] = files
-        (out / "evaluation.md").write_text(markdown, encoding="utf-8")
-        text = json.dumps(jsonable(data), indent=2, allow_nan=False) + "\n"
-        (out / "evaluation.json").write_text(text, encoding="utf-8")
-        plot_comparison(result, out / "evaluation.png")
-    if args.json:
-        print_json(data)
-        return 0
-    print(markdown, end="")
-    for name, path in files.items():
-        print(f"wrote {name}: {path}")
-    return 0
+        plot_comparison(result, path)
+
+    return report(args, "evaluation", result.to_dict(), result.markdown(), out, plot)
