@@ -30,12 +30,14 @@ __all__ = [
     "PROG",
     "UsageError",
     "add_param_option",
+    "add_report_options",
     "api_errors",
     "axis_values",
     "finite_float",
     "freq_list",
     "gait_list",
     "flag_for",
+    "out_dir",
     "overrides",
     "param_assignment",
     "parse_axis",
@@ -188,6 +190,23 @@ def seed_value(text: str) -> int:
     if not 0 <= value < 2**64:
         raise argparse.ArgumentTypeError(f"must be in [0, 2**64), got {value}")
     return value
+
+
+def add_report_options(p: argparse.ArgumentParser, name: str) -> None:
+    """``--out DIR``, ``--quiet`` and ``--json`` of a reporting command writing ``NAME.*``."""
+    p.add_argument("--out", metavar="DIR", help=f"write {name}.md, {name}.json and {name}.png here")
+    p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+    p.add_argument("--json", action="store_true", help="print everything as JSON")
+
+
+def out_dir(args: argparse.Namespace) -> Path | None:
+    """``--out`` as a path (None when not given); a file there is a usage error."""
+    if args.out is None:
+        return None
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UsageError(args.prog, f"argument --out: {args.out!r} is not a directory")
+    return out
 
 
 def report(

@@ -25,11 +25,12 @@ from typing import Any
 
 from waterrunner.baselines import DEFAULT_FREQS, DEFAULT_GAITS, TERRAINS, SurfaceSwitching
 from waterrunner.cli._args import (
-    UsageError,
     add_param_option,
+    add_report_options,
     api_errors,
     freq_list,
     gait_list,
+    out_dir,
     positive_int,
     report,
     seed_value,
@@ -136,11 +137,7 @@ def add_baselines(sub: Any) -> None:
         "results (running those terrains too), none skips it, or give them (default: auto)",
     )
     add_param_option(p, "override a robot parameter (repeatable; see `waterrunner params`)")
-    p.add_argument(
-        "--out", metavar="DIR", help="write baselines.md, baselines.json and baselines.png here"
-    )
-    p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
-    p.add_argument("--json", action="store_true", help="print everything as JSON")
+    add_report_options(p, "baselines")
     p.set_defaults(handler=_cmd_baselines)
 
 
@@ -149,11 +146,7 @@ def _cmd_baselines(args: argparse.Namespace) -> int:
 
     from waterrunner.baselines import grid
 
-    out = None
-    if args.out is not None:
-        out = Path(args.out)
-        if out.exists() and not out.is_dir():
-            raise UsageError(args.prog, f"argument --out: {args.out!r} is not a directory")
+    out = out_dir(args)
     terrains = TERRAINS if args.terrain == "all" else (args.terrain,)
     switching: bool | SurfaceSwitching = (
         args.switch if isinstance(args.switch, SurfaceSwitching) else args.switch == "auto"

@@ -31,9 +31,11 @@ from waterrunner import runs
 from waterrunner.baselines import DEFAULT_FREQS, DEFAULT_GAITS, TERRAINS, SurfaceSwitching
 from waterrunner.cli._args import (
     UsageError,
+    add_report_options,
     api_errors,
     freq_list,
     gait_list,
+    out_dir,
     positive_int,
     report,
     seed_value,
@@ -152,11 +154,7 @@ def add_evaluate(sub: Any) -> None:
     p.add_argument(
         "--threads", type=positive_int, metavar="K", help="threads of each batch (default: all)"
     )
-    p.add_argument(
-        "--out", metavar="DIR", help="write evaluation.md, evaluation.json, evaluation.png here"
-    )
-    p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
-    p.add_argument("--json", action="store_true", help="print everything as JSON")
+    add_report_options(p, "evaluation")
     p.set_defaults(handler=_cmd_evaluate)
 
 
@@ -164,11 +162,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     from waterrunner._core import default_env_config
     from waterrunner.evaluation import compare, load_learned_policy
 
-    out = None
-    if args.out is not None:
-        out = Path(args.out)
-        if out.exists() and not out.is_dir():
-            raise UsageError(args.prog, f"argument --out: {args.out!r} is not a directory")
+    out = out_dir(args)
     flags = {key: "--env-kwarg" for key in default_env_config()} | _FLAGS
     with api_errors(args, flags):
         try:
