@@ -214,7 +214,8 @@ def test_good_kwargs_are_used():
     c = env.config
     assert c["terrain"] == [("ground", 0.5), ("water", 2.0)] and c["mixed_track"] is None
     assert (c["control_dt"], c["dt"]) == (0.02, 1e-4)
-    assert c["reward"] == {"forward_speed": 1.0, "energy": 0.2, "attitude": 0.5, "alive": 0.1}
+    # The given weight, the core's defaults for the rest (not retyped here).
+    assert c["reward"] == {**_core.default_env_config()["reward"], "energy": 0.2}
     assert c["termination"]["max_roll"] == 1.0 and c["randomization"]["ei"] == (1e-3, 2e-3)
     assert c["reset_noise"]["yaw"] == 0.05 and c["initial_freq_hz"] == 8.0
     assert c["params"]["contact_b"] == 5.0 and c["options"]["tail"] is False

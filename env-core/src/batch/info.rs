@@ -8,11 +8,15 @@ use crate::spatial::LEGS;
 /// The keys of the environment's `info` (the Python envs' info dicts), in order: the reward
 /// terms, speed, power and energy, the per-motor arrays, progress, surface and how the episode
 /// ended. [`BatchInfo::columns`] also has `steps`, the control steps since the reset.
-pub const INFO_KEYS: [&str; 18] = [
+pub const INFO_KEYS: [&str; 22] = [
     "reward_forward",
     "reward_energy",
     "reward_attitude",
     "reward_alive",
+    "reward_success",
+    "reward_failure",
+    "reward_progress",
+    "reward_action_rate",
     "forward_speed",
     "power",
     "energy",
@@ -56,6 +60,14 @@ pub struct BatchInfo {
     pub reward_attitude: Vec<f32>,
     /// Alive bonus (0 on a failure).
     pub reward_alive: Vec<f32>,
+    /// The success bonus (on the step that reaches the end).
+    pub reward_success: Vec<f32>,
+    /// −w_failure on a failing step (≤ 0).
+    pub reward_failure: Vec<f32>,
+    /// w_p × new ground (≥ 0).
+    pub reward_progress: Vec<f32>,
+    /// −w_Δ × the action's mean squared change (≤ 0).
+    pub reward_action_rate: Vec<f32>,
     /// Mean forward COM speed (m/s).
     pub forward_speed: Vec<f32>,
     /// Mean electrical power drawn over the control step (W).
@@ -96,6 +108,10 @@ impl BatchInfo {
             reward_energy: vec![0.0; n],
             reward_attitude: vec![0.0; n],
             reward_alive: vec![0.0; n],
+            reward_success: vec![0.0; n],
+            reward_failure: vec![0.0; n],
+            reward_progress: vec![0.0; n],
+            reward_action_rate: vec![0.0; n],
             forward_speed: vec![0.0; n],
             power: vec![0.0; n],
             energy: vec![0.0; n],
@@ -116,13 +132,17 @@ impl BatchInfo {
 
     /// Every array with its key, in the order of [`INFO_KEYS`] then `steps` (the binding
     /// walks this to build the Python info dict).
-    pub fn columns(&self) -> [(&'static str, Column<'_>); 19] {
+    pub fn columns(&self) -> [(&'static str, Column<'_>); 23] {
         use Column::*;
         [
             ("reward_forward", Real(&self.reward_forward)),
             ("reward_energy", Real(&self.reward_energy)),
             ("reward_attitude", Real(&self.reward_attitude)),
             ("reward_alive", Real(&self.reward_alive)),
+            ("reward_success", Real(&self.reward_success)),
+            ("reward_failure", Real(&self.reward_failure)),
+            ("reward_progress", Real(&self.reward_progress)),
+            ("reward_action_rate", Real(&self.reward_action_rate)),
             ("forward_speed", Real(&self.forward_speed)),
             ("power", Real(&self.power)),
             ("energy", Real(&self.energy)),
@@ -165,6 +185,10 @@ impl BatchInfo {
         self.reward_energy[i] = info.terms.energy as f32;
         self.reward_attitude[i] = info.terms.attitude as f32;
         self.reward_alive[i] = info.terms.alive as f32;
+        self.reward_success[i] = info.terms.success as f32;
+        self.reward_failure[i] = info.terms.failure as f32;
+        self.reward_progress[i] = info.terms.progress as f32;
+        self.reward_action_rate[i] = info.terms.action_rate as f32;
         self.forward_speed[i] = info.forward_speed as f32;
         self.power[i] = info.power as f32;
         self.energy[i] = info.energy as f32;

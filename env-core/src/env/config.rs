@@ -152,6 +152,17 @@ config_struct! {
         attitude: Real = 0.5, "1/rad²", Rule::NonNegative;
         /// Bonus per control step that does not end in a failure (flip, sinking, divergence).
         alive: Real = 0.1, "", Rule::NonNegative;
+        /// Bonus on the control step that reaches the end of the track (a success).
+        success: Real = 0.0, "", Rule::NonNegative;
+        /// Penalty on the control step that ends the episode in a failure (flip, sinking,
+        /// divergence).
+        failure: Real = 0.0, "", Rule::NonNegative;
+        /// w_p, per m of new ground: the gain of the episode's furthest COM x (pays each metre
+        /// of the track once, whatever the robot does in between).
+        progress: Real = 0.0, "1/m", Rule::NonNegative;
+        /// w_Δ, per unit² of the mean squared change of the action from the previous control
+        /// step (frequency and offsets in action units, offsets wrapped): a smooth command.
+        action_rate: Real = 0.0, "", Rule::NonNegative;
     }
 }
 

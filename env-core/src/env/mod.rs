@@ -15,6 +15,6 @@ pub use config::{
     TerrainPreset, UniformRange, GROUPS,
 };
 pub use observation::{obs_idx, LOOKAHEAD_CLIP_M, OBS_DIM, OBS_NAMES};
-pub use reward::RewardTerms;
+pub use reward::{RewardTerms, StepOutcome};
 pub use robot::{EpisodeEnd, MotorInfo, RobotEnv, RobotState, StepInfo};
 pub use schema::{Field, Group, Kind, Rule, Value};

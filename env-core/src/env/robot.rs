@@ -35,16 +35,17 @@
 //! validation allocates a little.
 
 use crate::drive::Command;
-use crate::env::action::command_of;
+use crate::env::action::{command_of, freq_action};
 use crate::env::config::EnvConfig;
 use crate::env::observation::{write_observation, OBS_DIM};
-use crate::env::reward::RewardTerms;
+use crate::env::reward::{RewardTerms, StepOutcome};
 use crate::error::ModelError;
 use crate::math::Real;
 use crate::model::terrain::{Surface, Terrain};
 use crate::rng::Rng;
 use crate::spatial::{idx, SpatialModel, SpatialState, LEGS, STATE_LEN};
 use nalgebra::UnitQuaternion;
+use std::f64::consts::{PI, TAU};
 
 /// How an episode ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -164,6 +165,8 @@ pub struct RobotState {
     pub rng: Rng,
     /// COM x at the reset (m).
     pub start_x: Real,
+    /// The furthest COM x of the episode so far (m; the progress reward pays its gains).
+    pub furthest_x: Real,
     model: SpatialModel,
     terrain: Terrain,
 }
@@ -230,8 +233,16 @@ impl RobotEnv {
             self.config.terrain.build_into(&mut terrain, &mut Rng::new(0))?;
         }
         let info = blank_info(Surface::Ground);
-        let mut state =
-            RobotState { physics, command, info, rng, start_x: 0.0, model: self.model.clone(), terrain };
+        let mut state = RobotState {
+            physics,
+            command,
+            info,
+            rng,
+            start_x: 0.0,
+            furthest_x: 0.0,
+            model: self.model.clone(),
+            terrain,
+        };
         self.reset_in_place(&mut state)?;
         Ok(state)
     }
@@ -276,6 +287,7 @@ impl RobotEnv {
         physics.x[idx::VEL] = forward * yaw.cos() + vx;
         physics.x[idx::VEL + 1] = forward * yaw.sin() + vy;
         state.start_x = physics.x[idx::POS];
+        state.furthest_x = state.start_x;
         state.info = blank_info(state.terrain.surface_at(state.start_x));
         state.physics = physics;
         state.command = command;
@@ -363,6 +375,7 @@ impl RobotEnv {
         if end.is_none() && at_limit {
             end = Some(EpisodeEnd::Truncated);
         }
+        let action_change = action_change(&state.command, command);
         state.command = *command;
         state.info.contact = contact;
         if !self.observe(state, obs) {
@@ -370,8 +383,19 @@ impl RobotEnv {
         }
         let forward_speed = (x_end - x_start) / c.control_dt;
         let power = energy / c.control_dt;
-        let failed = end.is_some_and(EpisodeEnd::is_failure);
-        let mut terms = RewardTerms::new(&c.reward, forward_speed, power, roll, pitch, failed);
+        let new_ground = (x_end - state.furthest_x).max(0.0);
+        state.furthest_x = state.furthest_x.max(x_end);
+        let outcome = StepOutcome {
+            forward_speed,
+            power,
+            roll,
+            pitch,
+            failed: end.is_some_and(EpisodeEnd::is_failure),
+            succeeded: end == Some(EpisodeEnd::Success),
+            new_ground,
+            action_change,
+        };
+        let mut terms = RewardTerms::new(&c.reward, &outcome);
         let mut info = StepInfo {
             reward: terms.total(),
             terms,
@@ -409,6 +433,19 @@ impl RobotEnv {
         }
         state.info = info;
     }
+}
+
+/// Mean squared change from `before` to `after` over the four action entries, in action units
+/// (the frequency as `freq_action`, the offsets over π after wrapping their change to (−π, π]).
+fn action_change(before: &Command, after: &Command) -> Real {
+    let df = freq_action(after.freq_hz) - freq_action(before.freq_hz);
+    let mut sum = df * df;
+    for (a, b) in after.offsets.iter().zip(&before.offsets) {
+        let d = a - b;
+        let d = (d - TAU * (d / TAU).round()) / PI;
+        sum += d * d;
+    }
+    sum / 4.0
 }
 
 fn blank_info(body_surface: Surface) -> StepInfo {

@@ -86,9 +86,10 @@ class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
     ² Unbounded; the space uses ±3.4e38, the largest finite float32 (every entry is finite).
 
     ## Rewards
-    The reward of a control step is the sum of four terms, each returned in `info`:
+    The reward of a control step is the sum of its terms, each returned in `info`:
 
-    *reward* = *forward* + *energy* + *attitude* + *alive*, with
+    *reward* = *forward* + *energy* + *attitude* + *alive* (+ *success* + *failure* +
+    *progress* + *action rate*, below), with
 
     - *forward* = $w_v \bar v_x$, `info["reward_forward"]`: $\bar v_x = \Delta x / \Delta t$
       is the mean forward (+x, world) COM speed over the control step (m/s) and $w_v$ is
@@ -101,6 +102,18 @@ class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
     - *alive* = $w_{alive}$, `info["reward_alive"]`, paid unless the step ends the episode by a
       failure (flip, sinking, divergence); a success or a truncation still earns it
       (`reward["alive"]`, default 0.1).
+
+    Four more terms, for learning to cross, are 0 unless their weight is set (each also in
+    `info`):
+
+    - *success* = `reward["success"]` on the step that reaches the end of the track.
+    - *failure* = −`reward["failure"]` on the step that fails (flip, sinking, divergence).
+    - *progress* = $w_p \Delta x_{max}$: the gain (m) of the episode's furthest COM x, so each
+      metre of the track pays once (`reward["progress"]`).
+    - *action rate* = $-w_\Delta \langle \Delta a^2 \rangle$: the mean over the four action
+      entries of the squared change of the command from the previous step, in action units
+      (offsets wrapped; the first step compares with the command at reset;
+      `reward["action_rate"]`).
 
     Both rates divide by the nominal `control_dt`, also when the episode ends part-way through
     the step. Rewards are float32 values computed in float64.
@@ -152,6 +165,10 @@ class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
     | `reward_energy`   | the *energy* term (≤ 0)                            | –    |
     | `reward_attitude` | the *attitude* term (≤ 0)                          | –    |
     | `reward_alive`    | the *alive* term                                   | –    |
+    | `reward_success`  | the *success* term                                 | –    |
+    | `reward_failure`  | the *failure* term (≤ 0)                           | –    |
+    | `reward_progress` | the *progress* term                                | –    |
+    | `reward_action_rate` | the *action rate* term (≤ 0)                    | –    |
     | `forward_speed`   | mean forward COM speed over the step               | m/s  |
     | `power`           | mean electrical power drawn over the step          | W    |
     | `energy`          | electrical energy drawn since the reset            | J    |
