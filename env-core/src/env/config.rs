@@ -16,6 +16,7 @@
 //! ```
 
 use crate::config_struct;
+pub use crate::env::schema::UniformRange;
 use crate::env::schema::{wrong_kind, Field, Group, Kind, Rule, Value};
 use crate::error::ModelError;
 use crate::math::Real;
@@ -23,28 +24,6 @@ use crate::model::params::Params;
 use crate::model::terrain::{Surface, Terrain};
 use crate::rng::Rng;
 use crate::spatial::SpatialOptions;
-
-/// A closed interval to draw a value uniformly from (`low == high` is a fixed value).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct UniformRange {
-    /// Lower end.
-    pub low: Real,
-    /// Upper end (≥ `low`).
-    pub high: Real,
-}
-
-impl UniformRange {
-    /// The range [`low`, `high`].
-    pub const fn new(low: Real, high: Real) -> Self {
-        Self { low, high }
-    }
-
-    /// One draw from `rng` (always consumes exactly one draw).
-    #[inline]
-    pub fn sample(&self, rng: &mut Rng) -> Real {
-        rng.uniform(self.low, self.high)
-    }
-}
 
 config_struct! {
     /// Segment length ranges of the `mixed` track: ground, water, ground, each length drawn per

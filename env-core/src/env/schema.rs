@@ -1,15 +1,36 @@
 //! The schema of the environment's configuration: each field's name, kind, unit, default, rule
 //! and doc line, declared once with [`config_struct!`] beside the struct that holds it
-//! ([`crate::env::config`]). The bindings walk [`EnvConfig::schema`](crate::env::EnvConfig::schema)
-//! and read and write fields by their dotted key (`reward.energy`) through
-//! [`EnvConfig::get`](crate::env::EnvConfig::get) and [`EnvConfig::set`](crate::env::EnvConfig::set),
+//! (the env's configuration module). The bindings walk `EnvConfig::schema` and read and write
+//! fields by their dotted key (`reward.energy`) through `EnvConfig::get` and `EnvConfig::set`,
 //! so a field added to a table reaches Python, its docs and the command line without another
 //! edit. Checks that span several fields (a control step that is a whole number of physics
 //! steps, ranges of randomised parameters) stay in `EnvConfig::validate`.
 
-use crate::env::config::UniformRange;
 use crate::error::ModelError;
 use crate::math::Real;
+use crate::rng::Rng;
+
+/// A closed interval to draw a value uniformly from (`low == high` is a fixed value).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UniformRange {
+    /// Lower end.
+    pub low: Real,
+    /// Upper end (≥ `low`).
+    pub high: Real,
+}
+
+impl UniformRange {
+    /// The range [`low`, `high`].
+    pub const fn new(low: Real, high: Real) -> Self {
+        Self { low, high }
+    }
+
+    /// One draw from `rng` (always consumes exactly one draw).
+    #[inline]
+    pub fn sample(&self, rng: &mut Rng) -> Real {
+        rng.uniform(self.low, self.high)
+    }
+}
 
 /// The kind of a config field's value.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
