@@ -83,14 +83,16 @@ def load_sb3_model(path: str | Path) -> Any:
 
     path = Path(path)
     if not path.is_file():
-        raise InvalidParameterError(f"policy: no such model file {str(path)!r}")
+        raise InvalidParameterError(f"policy: no such model file {str(path)!r}", "policy")
     errors = []
     for algo in (PPO, SAC, TD3, A2C, DDPG):
         try:
             return algo.load(path, device="cpu")
         except Exception as err:  # noqa: BLE001 - try the next algorithm
             errors.append(f"{algo.__name__}: {type(err).__name__}")
-    raise InvalidParameterError(f"policy: {str(path)!r} is no SB3 model of {', '.join(errors)}")
+    raise InvalidParameterError(
+        f"policy: {str(path)!r} is no SB3 model of {', '.join(errors)}", "policy"
+    )
 
 
 def load_policy(spec: str) -> tuple[Callable[[np.ndarray], np.ndarray], FixedGait | None]:
