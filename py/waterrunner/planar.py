@@ -139,6 +139,15 @@ def terrain_segments(terrain: Terrain) -> list[tuple[str, float]] | None:
         ) from None
 
 
+#: PlanarConfig's field names (as the core's errors give them) → this module's argument names.
+_ARGUMENT_OF = {
+    "running_freq_hz": "freq_hz",
+    "duration_s": "duration",
+    "dt_s": "dt",
+    "initial_clearance_m": "initial_clearance",
+}
+
+
 def simulate(
     ei: float,
     freq_hz: float,
@@ -185,17 +194,23 @@ def simulate(
     given = {"ei": ei, **({} if k_d is None else {"k_d": k_d}), **params}
     overrides = {name: _real(name, value) for name, value in given.items()}
     segments = terrain_segments(terrain)
-    raw = _core.planar_simulate(
-        overrides,
-        friction,
-        freq_hz,
-        _real("duration", duration),
-        _core.PLANAR_DEFAULT_DT if dt is None else _real("dt", dt),
-        _real("crank_phase0", crank_phase0),
-        _real("initial_clearance", initial_clearance),
-        record_every,
-        segments,
-    )
+    try:
+        raw = _core.planar_simulate(
+            overrides,
+            friction,
+            freq_hz,
+            _real("duration", duration),
+            _core.PLANAR_DEFAULT_DT if dt is None else _real("dt", dt),
+            _real("crank_phase0", crank_phase0),
+            _real("initial_clearance", initial_clearance),
+            record_every,
+            segments,
+        )
+    except InvalidParameterError as err:
+        # The core names PlanarConfig's fields; name this function's arguments instead.
+        if err.name in _ARGUMENT_OF:
+            raise InvalidParameterError(str(err), _ARGUMENT_OF[err.name]) from None
+        raise
     state = raw.pop("state")
     return PlanarResult(
         x=state[:, 0],

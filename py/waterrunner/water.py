@@ -80,16 +80,15 @@ def _params(params: Mapping[str, object], *, reserved: Mapping[str, str]) -> dic
     """A complete parameter dict for the core: the defaults with ``params`` on top.
 
     ``reserved`` maps parameter names that an argument sets to that argument's name (``ei`` →
-    ``pressure_ei``): passing them in ``params`` is an error, as is an unknown name.
+    ``pressure_ei``): passing them in ``params`` is an error. The names and ranges are the
+    core's to check.
     """
     full = dict(_core.default_params())
     for name, value in params.items():
         if name in reserved:
             raise InvalidParameterError(
-                f"parameter {name!r} is set by the {reserved[name]} argument", "parameter"
+                f"parameter {name!r} is set by the {reserved[name]} argument", name
             )
-        if name not in full:
-            raise InvalidParameterError(f"unknown parameter {name!r}", name)
         full[name] = _real(name, value)
     return full
 

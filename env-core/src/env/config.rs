@@ -366,11 +366,15 @@ impl EnvConfig {
     pub fn schema() -> Vec<SchemaRow> {
         let d = Self::default();
         let mut rows = Vec::new();
+        let mut push = |key: String, field: &Field| {
+            let default = d.get(&key).expect("a table field has a value");
+            rows.push(SchemaRow { key, field: *field, default });
+        };
         for key in config_keys() {
             match key {
                 "terrain" => {}
                 "params" => {
-                    for (name, value) in d.params.to_pairs() {
+                    for &name in Params::NAMES {
                         let field = Field {
                             name,
                             kind: Kind::Real,
@@ -378,26 +382,17 @@ impl EnvConfig {
                             rule: Rule::Any,
                             doc: Params::doc(name),
                         };
-                        rows.push(SchemaRow {
-                            key: format!("params.{name}"),
-                            field,
-                            default: Value::Real(value),
-                        });
+                        push(format!("params.{name}"), &field);
                     }
                 }
-                group => {
-                    let fields = Self::group_fields(group);
-                    let top = <Self as Group>::FIELDS.iter().filter(|f| f.name == group);
-                    for field in fields.iter().chain(top) {
-                        let key = if fields.is_empty() {
-                            group.to_owned()
-                        } else {
-                            format!("{group}.{}", field.name)
-                        };
-                        let default = d.get(&key).expect("a table field has a value");
-                        rows.push(SchemaRow { key, field: *field, default });
-                    }
-                }
+                group => match Self::group_fields(group) {
+                    // A top-level field.
+                    [] => push(
+                        key.to_owned(),
+                        <Self as Group>::FIELDS.iter().find(|f| f.name == key).expect("a key"),
+                    ),
+                    fields => fields.iter().for_each(|f| push(format!("{group}.{}", f.name), f)),
+                },
             }
         }
         rows

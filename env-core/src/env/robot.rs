@@ -34,6 +34,7 @@
 //! randomisation, the model; with randomisation it rebuilds the model, whose parameter
 //! validation allocates a little.
 
+use crate::drive::motor::wrap_pi;
 use crate::drive::Command;
 use crate::env::action::{command_of, freq_action};
 use crate::env::config::EnvConfig;
@@ -45,7 +46,7 @@ use crate::model::terrain::{Surface, Terrain};
 use crate::rng::Rng;
 use crate::spatial::{idx, SpatialModel, SpatialState, LEGS, STATE_LEN};
 use nalgebra::UnitQuaternion;
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::PI;
 
 /// How an episode ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -441,8 +442,7 @@ fn action_change(before: &Command, after: &Command) -> Real {
     let df = freq_action(after.freq_hz) - freq_action(before.freq_hz);
     let mut sum = df * df;
     for (a, b) in after.offsets.iter().zip(&before.offsets) {
-        let d = a - b;
-        let d = (d - TAU * (d / TAU).round()) / PI;
+        let d = wrap_pi(a - b) / PI;
         sum += d * d;
     }
     sum / 4.0

@@ -53,6 +53,27 @@ _FLAGS = {
 }
 
 
+def add_grid_options(p: argparse.ArgumentParser, purpose: str) -> None:
+    """``--gaits`` and ``--freqs``: the fixed-gait grid (``purpose`` ends each help line)."""
+    p.add_argument(
+        "--gaits",
+        type=gait_list,
+        nargs="+",
+        default=[list(DEFAULT_GAITS)],
+        metavar="GAIT",
+        help=f"gaits{purpose}, space or comma separated (default: trot pace bound pronk)",
+    )
+    p.add_argument(
+        "--freqs",
+        type=freq_list,
+        nargs="+",
+        default=[list(DEFAULT_FREQS)],
+        metavar="HZ",
+        help=f"running frequencies{purpose}, Hz: START:STOP[:STEP] or a,b,c, within 1-12 "
+        "(default: 1:12)",
+    )
+
+
 def _switch(text: str) -> str | SurfaceSwitching:
     if text in ("auto", "none"):
         return text
@@ -98,22 +119,7 @@ def add_baselines(sub: Any) -> None:
         metavar="S",
         help="env i is reset with SEED + i (default: 0)",
     )
-    p.add_argument(
-        "--gaits",
-        type=gait_list,
-        nargs="+",
-        default=[list(DEFAULT_GAITS)],
-        metavar="GAIT",
-        help="gaits, space or comma separated (default: trot pace bound pronk)",
-    )
-    p.add_argument(
-        "--freqs",
-        type=freq_list,
-        nargs="+",
-        default=[list(DEFAULT_FREQS)],
-        metavar="HZ",
-        help="running frequencies, Hz: START:STOP[:STEP] or a,b,c, within 1-12 (default: 1:12)",
-    )
+    add_grid_options(p, "")
     p.add_argument(
         "--threads",
         type=positive_int,

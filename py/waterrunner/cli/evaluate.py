@@ -28,18 +28,17 @@ from pathlib import Path
 from typing import Any
 
 from waterrunner import runs
-from waterrunner.baselines import DEFAULT_FREQS, DEFAULT_GAITS, TERRAINS, SurfaceSwitching
+from waterrunner.baselines import TERRAINS, SurfaceSwitching
 from waterrunner.cli._args import (
     UsageError,
     add_report_options,
     api_errors,
-    freq_list,
-    gait_list,
     out_dir,
     positive_int,
     report,
     seed_value,
 )
+from waterrunner.cli.baselines import add_grid_options
 from waterrunner.errors import InvalidParameterError
 from waterrunner.viz.policies import FixedGait
 
@@ -120,22 +119,7 @@ def add_evaluate(sub: Any) -> None:
         metavar="N",
         help="time limit in control steps (default: the run's, else 400)",
     )
-    p.add_argument(
-        "--gaits",
-        type=gait_list,
-        nargs="+",
-        default=[list(DEFAULT_GAITS)],
-        metavar="GAIT",
-        help="gaits searched for the baselines (default: trot pace bound pronk)",
-    )
-    p.add_argument(
-        "--freqs",
-        type=freq_list,
-        nargs="+",
-        default=[list(DEFAULT_FREQS)],
-        metavar="HZ",
-        help="frequencies searched for the baselines, START:STOP[:STEP] or a,b (default: 1:12)",
-    )
+    add_grid_options(p, " searched for the best fixed gait")
     p.add_argument("--best", type=_gait, metavar="GAIT@HZ", help="the best fixed gait, given")
     p.add_argument(
         "--switch",

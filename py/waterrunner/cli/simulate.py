@@ -64,12 +64,9 @@ _KD_HELP = f"PRBM joint damping K_d, N m s (default {_KD_DEFAULT:g})"
 _SIMULATE_FLAGS = {
     "ei": "--ei",
     "freq_hz": "--freq",
-    "running_freq_hz": "--freq",
     "k_d": "--kd",
     "duration": "--duration",
-    "duration_s": "--duration",
     "dt": "--dt",
-    "dt_s": "--dt",
     "friction": "--friction",
     "record_every": "--record-every",
 }
@@ -205,14 +202,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 # --------------------------------------------------------------------------------------------
 # water
 
-_WATER_FLAGS = {
-    "ei": "--ei",
-    "freq_hz": "--freq",
-    "running_freq_hz": "--freq",
-    "k_d": "--kd",
-    "duration": "--duration",
-    "duration_s": "--duration",
-}
+_WATER_FLAGS = {k: _SIMULATE_FLAGS[k] for k in ("ei", "freq_hz", "k_d", "duration")}
 
 #: (key, unit, description) of the water summary, in print order.
 _WATER_FIELDS = (

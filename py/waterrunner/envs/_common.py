@@ -184,14 +184,10 @@ def draw_seed(rng: np.random.Generator) -> int:
     return int(rng.integers(0, 2**63, dtype=np.int64))
 
 
-#: Info keys with one entry per motor (FL, FR, HL, HR): arrays of shape (4,) per robot.
-MOTOR_INFO_KEYS = ("motor_voltage", "motor_current", "motor_torque", "motor_speed", "motor_power")
-
-
 def single_info(info: Mapping[str, np.ndarray]) -> dict[str, Any]:
-    """Entry 0 of the batch's info arrays: Python scalars, per-motor entries as fresh float32
-    arrays of 4."""
-    return {k: info[k][0].copy() if k in MOTOR_INFO_KEYS else info[k][0].item() for k in INFO_KEYS}
+    """Entry 0 of the batch's info arrays: Python scalars, per-motor entries (the core's
+    (N, 4) arrays) as fresh float32 arrays of 4."""
+    return {k: info[k][0].copy() if info[k].ndim > 1 else info[k][0].item() for k in INFO_KEYS}
 
 
 def check_render_mode(render_mode: object, modes: Sequence[str] = ()) -> None:
