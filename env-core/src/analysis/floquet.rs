@@ -26,13 +26,47 @@ pub fn eigenvalues(j: &DMatrix<Real>) -> Result<Vec<Complex<Real>>, ModelError> 
     if j.iter().any(|v| !v.is_finite()) {
         return Err(ModelError::Unsupported("the Jacobian has non-finite entries".into()));
     }
-    let schur = j
-        .clone()
+    let schur = balanced(j)
         .try_schur(Real::EPSILON, 10_000)
         .ok_or_else(|| ModelError::Unsupported("the eigenvalue iteration did not converge".into()))?;
     let mut lambda: Vec<Complex<Real>> = schur.complex_eigenvalues().iter().copied().collect();
     lambda.sort_by(|a, b| b.norm().total_cmp(&a.norm()).then(b.im.total_cmp(&a.im)));
     Ok(lambda)
+}
+
+/// D⁻¹ J D for the diagonal D of powers of two that makes each row and column of the same
+/// size (Osborne's balancing, as LAPACK's `gebal`): the same eigenvalues, computed accurately
+/// also when the coordinates' units span orders of magnitude (a spatial gait's Jacobian mixes
+/// centimetres and tens of radians per second, and its QR iteration need not converge unbalanced).
+fn balanced(j: &DMatrix<Real>) -> DMatrix<Real> {
+    let mut b = j.clone();
+    let n = b.nrows();
+    for _ in 0..100 {
+        let mut done = true;
+        for i in 0..n {
+            let col: Real = (0..n).filter(|&k| k != i).map(|k| b[(k, i)].abs()).sum();
+            let row: Real = (0..n).filter(|&k| k != i).map(|k| b[(i, k)].abs()).sum();
+            if col == 0.0 || row == 0.0 {
+                continue;
+            }
+            let mut f = 1.0;
+            while col * f < row / (2.0 * f) {
+                f *= 2.0;
+            }
+            while col * f > 2.0 * row / f {
+                f /= 2.0;
+            }
+            if (col * f + row / f) < 0.95 * (col + row) {
+                done = false;
+                b.column_mut(i).scale_mut(f);
+                b.row_mut(i).unscale_mut(f);
+            }
+        }
+        if done {
+            break;
+        }
+    }
+    b
 }
 
 /// Largest modulus of the multipliers (NaN if there are none).
@@ -103,6 +137,10 @@ pub struct LstsqFit {
     pub relative_residual: Real,
 }
 
+/// Relative RMS variation below which [`lstsq`] treats a column as constant: the rounding of a
+/// constant column's centring (a few ulps) must not be scaled up into a direction of its own.
+pub const CONSTANT_RMS: Real = 1e-12;
+
 /// The paper's least squares (Eqs. 20–23) on section samples: each run in `runs` is a sequence
 /// of consecutive sections X_1 … X_{n+1} (one long transient run, or several short runs from
 /// perturbations of the fixed point), and every consecutive pair (X_i, X_{i+1}) enters
@@ -113,7 +151,7 @@ pub struct LstsqFit {
 /// to unit RMS, then the system is solved by SVD, singular values below `rcond` s_max being
 /// treated as zero (a minimum-norm solution, so an unexcited direction — such as y_i − y at a
 /// stroboscopic section — gets a zero multiplier instead of noise). A column that never varies
-/// is left unscaled (its singular value is 0).
+/// (to [`CONSTANT_RMS`] of its mean) is zeroed (its singular value is 0).
 pub fn lstsq(runs: &[Vec<Vec<Real>>], rcond: Real) -> Result<LstsqFit, ModelError> {
     let d = runs.iter().flat_map(|r| r.first()).map(|x| x.len()).next().unwrap_or(0);
     if d == 0 {
@@ -146,9 +184,12 @@ pub fn lstsq(runs: &[Vec<Vec<Real>>], rcond: Real) -> Result<LstsqFit, ModelErro
         k.column_mut(c).add_scalar_mut(-m1[c]);
         y2c.column_mut(c).add_scalar_mut(-m2[c]);
         let rms = k.column(c).norm() / (n as Real).sqrt();
-        if rms > 0.0 {
+        if rms > CONSTANT_RMS * m1[c].abs() {
             s[c] = rms;
             k.column_mut(c).unscale_mut(rms);
+        } else {
+            // A constant column (its centring leaves rounding only): no variation to fit.
+            k.column_mut(c).fill(0.0);
         }
     }
     let svd = k.clone().svd(true, true);
@@ -351,6 +392,20 @@ pub fn shooting<S: PeriodicSystem + ?Sized>(
 mod tests {
     use super::*;
 
+    /// Balancing leaves the spectrum alone and rescues a badly scaled matrix: a rotation by
+    /// 0.3 rad scaled by 0.9, conjugated by diag(1e-4, 1, 1e4) and padded with a decoupled 0.5.
+    #[test]
+    fn eigenvalues_of_a_badly_scaled_matrix() {
+        let (c, s) = (0.9 * 0.3f64.cos(), 0.9 * 0.3f64.sin());
+        let a = DMatrix::from_row_slice(3, 3, &[c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 0.5]);
+        let d = DMatrix::from_diagonal(&DVector::from_row_slice(&[1e-4, 1.0, 1e4]));
+        let d_inv = DMatrix::from_diagonal(&DVector::from_row_slice(&[1e4, 1.0, 1e-4]));
+        let j = &d * &a * &d_inv;
+        let l = eigenvalues(&j).unwrap();
+        assert!((l[0].norm() - 0.9).abs() < 1e-12 && (l[0].im - 0.9 * 0.3f64.sin()).abs() < 1e-12, "{l:?}");
+        assert!((l[2].re - 0.5).abs() < 1e-12);
+    }
+
     #[test]
     fn eigenvalues_of_a_rotation_scaled_by_half() {
         let (c, s) = (0.5 * 0.3f64.cos(), 0.5 * 0.3f64.sin());
@@ -404,6 +459,16 @@ mod tests {
         assert_eq!(fit.rank, 2);
         assert!(fit.condition > 1e8);
         assert!(fit.multipliers[2].norm() < 1e-9, "{:?}", fit.multipliers);
+        // A constant coordinate whose mean does not round back to it (0.1, 300 times) is
+        // no direction: before the constant test its rounding residue was scaled to unit RMS
+        // and fitted as a multiplier of exactly 1.
+        let long: Vec<Vec<Real>> =
+            (0..300).map(|i| vec![(0.3 * i as Real).sin(), (0.7 * i as Real).cos(), 0.1]).collect();
+        let m1: Real = long.iter().map(|v| v[2]).sum::<Real>() / 300.0;
+        assert_ne!(m1, long[0][2], "the case needs a mean with rounding");
+        let fit = lstsq(&[long], 1e-9).unwrap();
+        assert_eq!(fit.rank, 2);
+        assert!(fit.multipliers.iter().all(|m| (m.norm() - 1.0).abs() > 1e-6), "{:?}", fit.multipliers);
     }
 
     #[test]
