@@ -281,7 +281,7 @@ def test_episode_statistics_are_the_sums_of_the_rewards():
 def test_stepping_releases_the_gil():
     """Another Python thread keeps running while Rust steps a big batch."""
     batch = _core.Batch(64, {"terrain": "water"}, 1)
-    obs = np.empty((64, 45), np.float32)
+    obs = np.empty((64, 47), np.float32)
     batch.reset(obs, seeds=[0] * 64)
     a = np.tile(np.array([0.82, 1, 1, 0], np.float32), (64, 1))
     out = (np.empty(64, np.float32), np.empty(64, bool), np.empty(64, bool))

@@ -20,8 +20,9 @@ import waterrunner
 from waterrunner import _core
 from waterrunner.cli import main
 from waterrunner.envs import WaterRunnerEnv, WaterRunnerVectorEnv
+from waterrunner.evaluation import load_learned_policy
 from waterrunner.viz import SideView, rotation_matrix
-from waterrunner.viz.policies import FixedGait, load_policy
+from waterrunner.viz.policies import FixedGait
 
 rr = pytest.importorskip("rerun")
 from rerun.chunk import RrdReader  # noqa: E402
@@ -319,10 +320,10 @@ def test_fixed_gaits_map_to_the_action_table():
     assert np.allclose(FixedGait.parse("trot@12").action, [1, 1, 1, 0])
     assert np.allclose(FixedGait.parse("pace@1").action, [-1, 1, 0, 1])
     assert np.allclose(FixedGait.parse("bound@6.5").action, [0, 0, 1, 1])
-    assert FixedGait.parse("pronk@3")(np.zeros((2, 45))).shape == (2, 4)
+    assert FixedGait.parse("pronk@3")(np.zeros((2, 47))).shape == (2, 4)
     for bad in ("walk@3", "trot", "trot@0.5", "trot@x"):
         with pytest.raises(waterrunner.InvalidParameterError):
-            load_policy(bad)
+            load_learned_policy(bad)
 
 
 def test_record_command_writes_a_recording(tmp_path, capsys):

@@ -44,6 +44,7 @@ pub fn add(m: &Bound<'_, PyModule>) -> PyResult<()> {
         ("body_surface", BODY_SURFACE, 1),
         ("next_transition", NEXT_TRANSITION, 1),
         ("next_surface", NEXT_SURFACE, 1),
+        ("heading", HEADING, 2),
     ];
     debug_assert_eq!(groups.iter().map(|g| g.2).sum::<usize>(), OBS_DIM);
     let index = PyDict::new(py);

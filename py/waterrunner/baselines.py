@@ -125,7 +125,7 @@ SELECTION_RULE = (
 )
 
 Policy = Callable[[np.ndarray], np.ndarray]
-"""A policy: an observation batch ``(N, 45)`` → an action batch ``(N, 4)``."""
+"""A policy: an observation batch ``(N, 47)`` → an action batch ``(N, 4)``."""
 
 #: ``progress(done, total, label)``, as the paper reproductions take it.
 ProgressFn = Callable[[int, int, str], None]
@@ -396,7 +396,7 @@ def evaluate(
     Args:
         policy: A :class:`~waterrunner.viz.policies.FixedGait`, ``"GAIT@HZ"`` (e.g.
             ``"trot@9"``), a :class:`SurfaceSwitching`, or a callable mapping the observation
-            batch ``(episodes, 45)`` to an action batch ``(episodes, 4)`` (called once per
+            batch ``(episodes, 47)`` to an action batch ``(episodes, 4)`` (called once per
             control step with every env's observation, finished ones included).
         episodes: Number of episodes (envs), >= 1.
         terrain: ``"ground"``, ``"water"``, ``"mixed"`` or a list of ``(kind, length_m)``.

@@ -19,6 +19,7 @@
 //! | 42 | `surface_body` | surface under the COM: 0 ground, 1 water | – |
 //! | 43 | `next_transition` | distance ahead (+x) from the COM to the next change of surface, clipped to [0, [`LOOKAHEAD_CLIP_M`]]; the clip value when none is ahead | m |
 //! | 44 | `next_surface` | surface after that change: 0 ground, 1 water (the current one when none is ahead) | – |
+//! | 45–46 | `heading_{sin,cos}` | sin, cos of the heading: the angle of the body's forward axis, projected on the ground plane, from the track's direction +x (an IMU's yaw; (0, 1) running straight down the track) | – |
 //!
 //! Contact flags come from the forces of the last physics step of the control step (evaluated at
 //! that step's start, `dt` before the observation); at reset they are 0 (the robot is placed with
@@ -33,7 +34,7 @@ use crate::spatial::{idx, SpatialModel, SpatialState, LEGS};
 use std::f64::consts::TAU;
 
 /// Length of one observation.
-pub const OBS_DIM: usize = 45;
+pub const OBS_DIM: usize = 47;
 
 /// Distance look-ahead clip (m).
 pub const LOOKAHEAD_CLIP_M: Real = 5.0;
@@ -68,6 +69,8 @@ pub mod obs_idx {
     pub const NEXT_TRANSITION: usize = 43;
     /// Surface after the next transition (1).
     pub const NEXT_SURFACE: usize = 44;
+    /// Heading sin, cos (2).
+    pub const HEADING: usize = 45;
 }
 
 /// Observation entry names, in order (see the module table).
@@ -117,6 +120,8 @@ pub const OBS_NAMES: [&str; OBS_DIM] = [
     "surface_body",
     "next_transition",
     "next_surface",
+    "heading_sin",
+    "heading_cos",
 ];
 
 /// 0 for ground, 1 for water.
@@ -195,6 +200,13 @@ pub fn write_observation(
     };
     obs[NEXT_TRANSITION] = distance as f32;
     obs[NEXT_SURFACE] = surface_code(next);
+    // The body's forward axis, rot · x̂, on the ground plane (a body pointing straight up or down
+    // has no heading: (0, 1) then).
+    let (fx, fy) = (rot[(0, 0)], rot[(1, 0)]);
+    let r = fx.hypot(fy);
+    let (sin_h, cos_h) = if r > 1e-9 { (fy / r, fx / r) } else { (0.0, 1.0) };
+    obs[HEADING] = sin_h as f32;
+    obs[HEADING + 1] = cos_h as f32;
     let mut finite = true;
     for v in obs.iter_mut() {
         if !v.is_finite() {
@@ -222,6 +234,7 @@ mod tests {
         assert_eq!(at(FOOT_SURFACE), "surface_fl");
         assert_eq!(at(COMMAND), "cmd_freq");
         assert_eq!(at(NEXT_SURFACE), "next_surface");
+        assert_eq!(at(HEADING + 1), "heading_cos");
         let unique: std::collections::HashSet<_> = OBS_NAMES.iter().collect();
         assert_eq!(unique.len(), OBS_DIM);
     }
@@ -247,6 +260,23 @@ mod tests {
         write_observation(&mut obs, &model, &terrain, &far, &cmd, &[false; LEGS]);
         assert_eq!(obs[obs_idx::NEXT_TRANSITION], LOOKAHEAD_CLIP_M as f32);
         assert_eq!(obs[obs_idx::NEXT_SURFACE], obs[obs_idx::BODY_SURFACE]);
+    }
+
+    /// The heading is the yaw of the forward axis, whatever the roll and pitch.
+    #[test]
+    fn the_heading_is_the_yaw_of_the_forward_axis() {
+        let model = SpatialModel::new(Params::default(), SpatialOptions::default()).unwrap();
+        let cmd = Command::trot(6.5);
+        let mut state = model.initial_state(&cmd, 0.0, 0.0, 0.0).unwrap();
+        let mut obs = [0.0; OBS_DIM];
+        for (roll, pitch, yaw) in [(0.0, 0.0, 0.0), (0.2, -0.3, 2.5), (-0.4, 0.1, -1.0), (0.0, 0.0, 3.1)] {
+            let q = nalgebra::UnitQuaternion::from_euler_angles(roll, pitch, yaw);
+            let q = q.quaternion();
+            state.x[idx::QUAT..idx::QUAT + 4].copy_from_slice(&[q.i, q.j, q.k, q.w]);
+            write_observation(&mut obs, &model, &Terrain::default(), &state, &cmd, &[false; LEGS]);
+            let (s, c) = (obs[obs_idx::HEADING] as Real, obs[obs_idx::HEADING + 1] as Real);
+            assert!((s - yaw.sin()).abs() < 1e-6 && (c - yaw.cos()).abs() < 1e-6, "{yaw}: {s} {c}");
+        }
     }
 
     #[test]

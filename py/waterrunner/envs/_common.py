@@ -108,7 +108,7 @@ def observation_bounds(config: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarra
         low[start:stop][part] = lo
         high[start:stop][part] = hi
 
-    for group in ("gravity", "crank_phase"):
+    for group in ("gravity", "crank_phase", "heading"):
         put(group, -1.0, 1.0)
     for group in ("contact", "foot_surface", "body_surface", "next_surface"):
         put(group, 0.0, 1.0)

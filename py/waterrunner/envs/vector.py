@@ -6,7 +6,7 @@ parallel with the GIL released (``gymnasium.make_vec("WaterRunner-v0", num_envs=
 >>> envs = gym.make_vec("WaterRunner-v0", num_envs=3, terrain="water", control_dt=0.01)
 >>> obs, info = envs.reset(seed=7)
 >>> obs.shape, obs.dtype
-((3, 45), dtype('float32'))
+((3, 47), dtype('float32'))
 >>> trot = np.tile(np.array([0.8, 1.0, 1.0, 0.0], dtype=np.float32), (3, 1))
 >>> obs, reward, terminated, truncated, info = envs.step(trot)
 >>> reward.dtype, sorted(info)[:4]
@@ -62,7 +62,7 @@ class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     reward and episode definitions): ``reset(seed=s)`` seeds env i with ``s + i`` like
     ``SyncVectorEnv``, and the results do not depend on ``num_threads``.
 
-    Every step returns fresh arrays: observations ``(N, 45)`` float32, rewards ``(N,)``
+    Every step returns fresh arrays: observations ``(N, 47)`` float32, rewards ``(N,)``
     float32, terminations and truncations ``(N,)`` bool, and ``infos`` as a dict of ``(N,)``
     arrays, each key with its ``_key`` mask (Gymnasium's vector convention; the keys of the
     single env's ``info``).

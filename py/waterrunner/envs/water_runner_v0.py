@@ -57,7 +57,7 @@ class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
     The trot at f Hz is `[2 (f − 1) / 11 − 1, 1, 1, 0]` (offsets π, π, 0).
 
     ## Observation Space
-    The observation space is a `Box(low, high, (45,), float32)` with these bounds; every
+    The observation space is a `Box(low, high, (47,), float32)` with these bounds; every
     observation is finite (a non-finite
     entry, which only a diverging state could produce, is written as 0 and ends the episode).
     Legs are ordered FL, FR, HL, HR. "Body frame" is x forward, y left, z up, attached to the
@@ -81,6 +81,7 @@ class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
     | 42    | surface under the COM: 0 ground, 1 water                             | 0         | 1        | `surface_body`               | –     |
     | 43    | distance ahead to the next change of surface, clipped (5 when none)  | 0         | 5        | `next_transition`            | m     |
     | 44    | surface after that change (the current one when none is ahead)       | 0         | 1        | `next_surface`               | –     |
+    | 45–46 | sin, cos of the heading (forward axis from +x, on the ground plane)  | -1        | 1        | `heading_{sin,cos}`          | –     |
 
     ¹ Widened to include `initial_freq_hz`, the command before the first action.
     ² Unbounded; the space uses ±3.4e38, the largest finite float32 (every entry is finite).
@@ -221,7 +222,7 @@ class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
 
     ## Version History
     * v0: Initial version: spatial robot on ground, water or a mixed track; gait-command
-      actions; 45-entry observation; four-term reward.
+      actions; 47-entry observation; four-term reward.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
