@@ -20,6 +20,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(planar::planar_simulate, m)?)?;
     m.add_function(wrap_pyfunction!(stability::floquet_planar, m)?)?;
     m.add_function(wrap_pyfunction!(stability::floquet_oscillator, m)?)?;
+    m.add_function(wrap_pyfunction!(stability::floquet_gait, m)?)?;
     m.add_function(wrap_pyfunction!(stability::stability_map, m)?)?;
     m.add_function(wrap_pyfunction!(stability::planar_paper_state, m)?)?;
     m.add_function(wrap_pyfunction!(water::projected_length_ratio, m)?)?;

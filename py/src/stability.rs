@@ -267,3 +267,126 @@ pub fn planar_paper_state<'py>(
     }
     Ok(rows(py, &out, 6))
 }
+
+/// The closed-loop and held-command Floquet analysis of a gait (`env_core::analysis::gait`):
+/// one episode of the env `config` (ground or water, no randomisation) reset with `seed`, whose
+/// action each control step is `policy(observation)` (a float32 array of 45 → 4 numbers), for
+/// `control_steps` steps; the least squares on its sections after `settle_s` seconds; and the
+/// shooting and the perturbed least squares of the robot under the command it settled on (the
+/// mean over the control steps after `settle_s`), integrated with the largest step ≤ `dt_s`
+/// dividing the period, from the closed loop's last section.
+#[pyfunction]
+#[pyo3(signature = (config, seed, policy, control_steps, settle_s, dt_s))]
+pub fn floquet_gait<'py>(
+    py: Python<'py>,
+    config: Option<&Bound<'py, PyDict>>,
+    seed: u64,
+    policy: Bound<'py, PyAny>,
+    control_steps: usize,
+    settle_s: f64,
+    dt_s: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    use env_core::analysis::gait::{
+        closed_loop_sections, fit_closed_loop, gait_options, settled_command, GaitPoincare, GAIT_DIM,
+        LOOP_NAMES,
+    };
+    use env_core::env::ACTION_DIM;
+    let c = crate::config::from_dict(config)?;
+    let choice = |name: &str, value: &str, reason: &str| {
+        to_py(ModelError::InvalidChoice { name: name.into(), value: value.into(), reason: reason.into() })
+    };
+    let surface = match c.terrain {
+        TerrainPreset::Ground => Surface::Ground,
+        TerrainPreset::Water => Surface::Water,
+        _ => return Err(choice("terrain", "a track", "the gait analysis runs on 'ground' or 'water'")),
+    };
+    if c.randomization.is_enabled() {
+        return Err(choice(
+            "randomization",
+            "on",
+            "the gait analysis runs the configured robot: turn it off",
+        ));
+    }
+    if !(settle_s.is_finite() && settle_s >= 0.0) {
+        return Err(bad("settle_s", settle_s, "must be finite and >= 0"));
+    }
+    if !policy.is_callable() {
+        return Err(choice("policy", "not callable", "must map an observation to an action"));
+    }
+    let env = RobotEnv::new(c).py_err()?;
+    let policy = policy.unbind();
+    let mut raised: Option<PyErr> = None;
+    let result = py.detach(|| {
+        let run = closed_loop_sections(&env, seed, control_steps, |obs, out| {
+            Python::attach(|py| -> PyResult<()> {
+                let a = policy.bind(py).call1((numpy::PyArray1::from_slice(py, obs),))?;
+                let a = py.import("numpy")?.call_method1("asarray", (a, "float32"))?.call_method0("ravel")?;
+                let a = a.extract::<numpy::PyReadonlyArray1<'_, f32>>()?;
+                let a = a.as_slice()?;
+                if a.len() != ACTION_DIM {
+                    return Err(crate::errors::to_py(ModelError::BufferLength {
+                        name: "action".into(),
+                        expected: ACTION_DIM,
+                        got: a.len(),
+                    }));
+                }
+                out.copy_from_slice(a);
+                Ok(())
+            })
+            .map_err(|e| {
+                raised = Some(e);
+                ModelError::Unsupported("the policy raised".into())
+            })
+        })?;
+        let skip = run.times.iter().take_while(|&&t| t < settle_s).count();
+        let settle_steps = (settle_s / env.config().control_dt).ceil() as usize;
+        let fit = fit_closed_loop(&run, skip, 1e-9)?;
+        let command = settled_command(run.commands.get(settle_steps..).unwrap_or(&[])).ok_or_else(|| {
+            ModelError::InvalidOption {
+                name: "control_steps".into(),
+                value: control_steps as f64,
+                reason: "the episode ended before settle_s".into(),
+            }
+        })?;
+        let last = run.sections.last().expect("fit_closed_loop needs sections");
+        let start = (&last[..GAIT_DIM], run.last_cavities);
+        let system = GaitPoincare::new(env.base_model().clone(), surface, command, dt_s, Some(start))?;
+        let shooting = analyse(&system, &gait_options(Method::Shooting))?;
+        let lstsq = analyse(&system, &gait_options(Method::Lstsq))?;
+        Ok::<_, ModelError>((run, fit, command, shooting, lstsq, system.dt(), system.steps_per_period()))
+    });
+    if let Some(e) = raised {
+        return Err(e);
+    }
+    let (run, fit, command, shooting, lstsq, dt, spp) = result.py_err()?;
+    let d = PyDict::new(py);
+    let closed = PyDict::new(py);
+    let width = LOOP_NAMES.len();
+    closed.set_item("names", LOOP_NAMES.to_vec())?;
+    closed.set_item("sections", rows(py, &run.sections, width))?;
+    closed.set_item("times", run.times.clone().into_pyarray(py))?;
+    let commands: Vec<Vec<f64>> =
+        run.commands.iter().map(|k| vec![k.freq_hz, k.offsets[0], k.offsets[1], k.offsets[2]]).collect();
+    closed.set_item("commands", rows(py, &commands, 4))?;
+    closed.set_item("end", run.end.map(|e| format!("{e:?}").to_lowercase()))?;
+    closed.set_item("distance", run.distance)?;
+    closed.set_item("energy", run.energy)?;
+    closed.set_item("classification", fit.classification.name())?;
+    closed.set_item("multipliers", PyArray1::from_vec(py, complex(&fit.multipliers)))?;
+    closed.set_item("max_abs", fit.max_abs)?;
+    closed.set_item("fixed_point", fit.fixed_point.clone().into_pyarray(py))?;
+    closed.set_item("condition", fit.condition)?;
+    closed.set_item("rank", fit.rank)?;
+    closed.set_item("relative_residual", fit.relative_residual)?;
+    closed.set_item("pairs", fit.pairs)?;
+    closed.set_item("growth", fit.growth)?;
+    d.set_item("closed_loop", closed)?;
+    d.set_item("command", vec![command.freq_hz, command.offsets[0], command.offsets[1], command.offsets[2]])?;
+    let held = PyDict::new(py);
+    held.set_item("shooting", analysis_dict(py, &shooting)?)?;
+    held.set_item("lstsq", analysis_dict(py, &lstsq)?)?;
+    held.set_item("dt", dt)?;
+    held.set_item("steps_per_period", spp)?;
+    d.set_item("held", held)?;
+    Ok(d)
+}

@@ -1,5 +1,6 @@
 """Type stubs of the native module ``waterrunner._core`` (checked by ``mypy.stubtest``)."""
 
+from collections.abc import Callable
 from typing import Any, final
 
 import numpy as np
@@ -27,6 +28,7 @@ __all__ = [
     "default_env_config",
     "default_params",
     "distance_per_step_grid",
+    "floquet_gait",
     "floquet_oscillator",
     "floquet_planar",
     "footpad_cost",
@@ -113,6 +115,14 @@ def floquet_planar(
     coords: str,
     samples: str,
     options: dict[str, float],
+) -> dict[str, Any]: ...
+def floquet_gait(
+    config: dict[str, Any] | None,
+    seed: int,
+    policy: Callable[[Any], Any],
+    control_steps: int,
+    settle_s: float,
+    dt_s: float,
 ) -> dict[str, Any]: ...
 def floquet_oscillator(
     damping: float,

@@ -1,7 +1,8 @@
 """A learned policy against the fixed-gait baselines, on held-out seeds (``waterrunner
 evaluate``).
 
-:func:`load_learned_policy` turns ``RUN_DIR`` (a run folder of :mod:`waterrunner.runs`: model,
+:func:`load_learned_policy` turns ``pretrained`` (the run folder shipped in the package),
+``RUN_DIR`` (a run folder of :mod:`waterrunner.runs`: model,
 VecNormalize statistics and the env arguments it was trained with), ``MODEL.zip`` (an SB3
 model alone, optionally with a ``vecnormalize.pkl``) or ``GAIT@HZ`` into a policy of
 :func:`waterrunner.baselines.evaluate` (:class:`Sb3Policy`: the observation normalised with
@@ -51,6 +52,8 @@ from waterrunner.errors import InvalidParameterError
 from waterrunner.viz.policies import GAITS, FixedGait
 
 __all__ = [
+    "PRETRAINED",
+    "PRETRAINED_DIR",
     "Comparison",
     "LoadedPolicy",
     "Sb3Policy",
@@ -68,6 +71,10 @@ SURFACE_OBS = _core.OBS_INDEX["body_surface"][0]
 SURFACES = ("ground", "water")
 #: Names of the three phase offsets of the action (relative to FL).
 OFFSETS = ("fr", "hl", "hr")
+#: The name of the policy shipped with the package.
+PRETRAINED = "pretrained"
+#: Its run folder (model, normalisation statistics, config and the command that trained it).
+PRETRAINED_DIR = Path(__file__).parent / "data" / PRETRAINED
 #: Episodes drawn in the figure (the first ones of the evaluation).
 TRACE_EPISODES = 3
 
@@ -79,7 +86,7 @@ Policy = Callable[[np.ndarray], np.ndarray]
 
 
 class Sb3Policy:
-    """An SB3 model as a batch policy: observations ``(N, 45)`` normalised with
+    """An SB3 model as a batch policy: observations ``(N, 47)`` normalised with
     ``normalizer``'s statistics (a ``VecNormalize``; ``normalize_obs`` reads them and never
     updates them), then the model's deterministic action ``(N, 4)``."""
 
@@ -237,10 +244,11 @@ def load_learned_policy(
     vecnormalize: str | Path | None = None,
     env_kwargs: Mapping[str, Any] | None = None,
 ) -> LoadedPolicy:
-    """``RUN_DIR``, ``MODEL.zip`` or ``GAIT@HZ`` as a policy.
+    """``pretrained``, ``RUN_DIR``, ``MODEL.zip`` or ``GAIT@HZ`` as a policy.
 
     Args:
-        spec: A run folder (``model.zip``, ``vecnormalize.pkl`` and ``config.yml`` needed), an
+        spec: ``"pretrained"`` (the run folder shipped in the package, :data:`PRETRAINED_DIR`),
+            a run folder (``model.zip``, ``vecnormalize.pkl`` and ``config.yml`` needed), an
             SB3 model file, or a fixed gait (``trot@9``; :data:`~waterrunner.viz.policies.GAITS`).
         vecnormalize: For a model file: its ``vecnormalize.pkl`` (None: raw observations).
         env_kwargs: Env arguments over the run's (checked against the model's spaces).
@@ -252,6 +260,14 @@ def load_learned_policy(
     """
     text = str(spec)
     path = Path(text)
+    if text == PRETRAINED:
+        path = PRETRAINED_DIR
+        if not path.is_dir():
+            raise InvalidParameterError(
+                f"policy: this installation has no pretrained policy ({str(path)!r} is missing; "
+                "reinstall waterrunner, or train one with `make train`)",
+                "policy",
+            )
     extra = dict(env_kwargs or {})
     if path.is_dir():
         if vecnormalize is not None:

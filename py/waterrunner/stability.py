@@ -204,7 +204,8 @@ def _param_overrides(params: dict[str, float]) -> dict[str, float]:
     return {name: _real(name, value) for name, value in params.items()}
 
 
-def _result(raw: dict[str, Any], method: str, state: str) -> FloquetResult:
+def result_of(raw: dict[str, Any], method: str, state: str) -> FloquetResult:
+    """A :class:`FloquetResult` from the core's analysis dict (planar, oscillator and gait)."""
     names = tuple(raw.pop("names"))
     return FloquetResult(
         multipliers=np.asarray(raw.pop("multipliers"), dtype=complex),
@@ -323,7 +324,7 @@ def floquet(
     raw = _core.floquet_planar(
         overrides, friction, freq_hz, dt, phase, method, state, samples, options
     )
-    return _result(raw, method, state)
+    return result_of(raw, method, state)
 
 
 def oscillator_floquet(
@@ -381,7 +382,7 @@ def oscillator_floquet(
     raw = _core.floquet_oscillator(
         *coeffs.values(), steps_per_period, start, method, "closed", samples, options
     )
-    return _result(raw, method, "closed")
+    return result_of(raw, method, "closed")
 
 
 @dataclass(frozen=True)

@@ -325,6 +325,22 @@ impl RobotEnv {
     /// # Panics
     /// If `obs.len() != OBS_DIM`.
     pub fn advance(&self, state: &mut RobotState, command: &Command, obs: &mut [f32]) {
+        self.advance_watched(state, command, obs, &mut |_| {});
+    }
+
+    /// [`RobotEnv::advance`], calling `watch` with the physical state after each physics step
+    /// that did not end the episode (the gait analysis samples its Poincaré sections there:
+    /// [`crate::analysis::gait`]).
+    ///
+    /// # Panics
+    /// If `obs.len() != OBS_DIM`.
+    pub fn advance_watched(
+        &self,
+        state: &mut RobotState,
+        command: &Command,
+        obs: &mut [f32],
+        watch: &mut impl FnMut(&SpatialState),
+    ) {
         if state.info.done() {
             let info = &mut state.info;
             info.reward = 0.0;
@@ -366,6 +382,7 @@ impl RobotEnv {
                 end = Some(EpisodeEnd::Success);
                 break;
             }
+            watch(physics);
         }
         let x_end = physics.x[idx::POS];
         let energy_total = physics.energy_drawn();

@@ -2,19 +2,22 @@
 
 ::
 
-    waterrunner record --policy trot@9|pace@7|bound@8|pronk@6|MODEL.zip [--terrain mixed]
+    waterrunner record --policy pretrained|RUN_DIR|MODEL.zip|GAIT@HZ [--terrain mixed]
                        [--out episode.rrd] [--spawn] [--connect [URL]] [--max-steps N]
                        [--control-dt S] [--seed S] [--param NAME=VALUE ...] [--json]
 
-The policy is a fixed gait (``GAIT@HZ``: the gait's phase offsets at that frequency, the cranks
-already turning at it at the reset) or a stable-baselines3 model file (deterministic actions;
-the env uses its default configuration unless told otherwise, so give the flags it was trained
-with). The recording goes to ``--out`` (``.rrd``), a viewer spawned here (``--spawn``, needs a
-display) and/or a running viewer (``--connect``, default ``rerun+http://127.0.0.1:9876/proxy``);
-at least one. A fixed gait is recorded at ``--control-dt`` 0.01 s by default — the gait is
-held, so the episode is the one at any control step, seen five times as often as at the env's
-0.05 s; a model runs at the env's own control step. The episode ends as the env ends it, or is
-truncated after ``--max-steps`` control steps (default: 20 s).
+The policy is what ``waterrunner evaluate`` takes
+(:func:`waterrunner.evaluation.load_learned_policy`): ``pretrained`` (the policy shipped in the
+package), a run folder (its model, normalisation statistics and env arguments), a
+stable-baselines3 model file (deterministic actions, the env's defaults) or a fixed gait
+(``GAIT@HZ``: the gait's phase offsets at that frequency, the cranks already turning at it at
+the reset). The recording goes to ``--out`` (``.rrd``), a viewer spawned here (``--spawn``,
+needs a display) and/or a running viewer (``--connect``, default
+``rerun+http://127.0.0.1:9876/proxy``); at least one. A fixed gait is recorded at
+``--control-dt`` 0.01 s by default — the gait is held, so the episode is the one at any control
+step, seen five times as often as at the env's 0.05 s; a learned policy runs at the control step
+it was trained with. The episode ends as the env ends it, or is truncated after
+``--max-steps`` control steps (default: 20 s).
 
 Rerun (the ``viz`` extra) is imported only by the handler.
 """
@@ -60,15 +63,17 @@ def add_record(sub: Any) -> None:
     p = sub.add_parser(
         "record",
         help="record an episode of WaterRunner-v0 with Rerun (.rrd or a live viewer)",
-        description="Run one episode of WaterRunner-v0 under a fixed gait or an SB3 model and "
+        description="Run one episode of WaterRunner-v0 under a policy (pretrained, a run "
+        "folder, an SB3 model or a fixed gait) and "
         "record it with Rerun: terrain, body, legs, pads, tail, forces, the COM trail and "
         "time series, to an .rrd file and/or a live viewer.",
     )
     p.add_argument(
         "--policy",
         required=True,
-        metavar="GAIT@HZ|MODEL.zip",
-        help="trot@9, pace@7, bound@8, pronk@6 (any frequency in 1-12 Hz) or an SB3 model file",
+        metavar="SPEC",
+        help="pretrained, a run folder, an SB3 model file or GAIT@HZ (trot, pace, bound, pronk "
+        "at 1-12 Hz, e.g. trot@9)",
     )
     p.add_argument("--terrain", choices=("ground", "water", "mixed"), default="mixed")
     p.add_argument("--out", metavar="FILE.rrd", help="write the recording to this file")
@@ -105,15 +110,20 @@ def _cmd_record(args: argparse.Namespace) -> int:
         from gymnasium.wrappers import TimeLimit
 
         from waterrunner.envs import WaterRunnerEnv
-        from waterrunner.viz.policies import load_policy
         from waterrunner.viz.recording import open_stream, record_episode
     except ImportError as err:  # the viz extra is missing
         message = f"needs the viz extra (pip install 'waterrunner[viz]'): {err}"
         raise UsageError(args.prog, message) from None
     params = dict(args.param or [])
     with api_errors(args, _FLAGS, params):
-        policy, gait = load_policy(args.policy)
-        config: dict[str, Any] = {"terrain": args.terrain, "params": params}
+        from waterrunner.evaluation import load_learned_policy
+
+        loaded = load_learned_policy(args.policy)
+        policy, gait = loaded.policy, loaded.gait
+        config: dict[str, Any] = {
+            k: v for k, v in loaded.env_kwargs.items() if k not in ("terrain", "max_episode_steps")
+        }
+        config |= {"terrain": args.terrain, "params": {**config.get("params", {}), **params}}
         if gait is not None:
             config["initial_freq_hz"] = gait.freq_hz
             config["control_dt"] = FIXED_GAIT_CONTROL_DT

@@ -27,6 +27,7 @@ import numpy as np
 
 from waterrunner import _core
 from waterrunner.cli._args import (
+    UsageError,
     add_param_option,
     api_errors,
     axis_values,
@@ -38,6 +39,7 @@ from waterrunner.cli._args import (
     print_table,
 )
 from waterrunner.errors import InvalidParameterError
+from waterrunner.gait_stability import GAIT_TERRAINS
 from waterrunner.planar import FRICTION_MODES
 from waterrunner.stability import METHODS, SAMPLES, STATES, FloquetResult, floquet, stability_map
 
@@ -88,10 +90,39 @@ def add_stability(sub: Any) -> None:
         "stability",
         help="Floquet multipliers and stability class of one gait",
         description="Poincaré map of the planar robot at one (EI, f, K_d): fixed point, "
-        "Floquet multipliers, settling times and the class of the run (paper §IV).",
+        "Floquet multipliers, settling times and the class of the run (paper §IV). With "
+        "--policy: the spatial robot's gait under a policy on one surface, by the closed "
+        "loop's least squares and by shooting with the settled command held "
+        "(waterrunner.gait_stability).",
     )
-    p.add_argument("--ei", required=True, type=finite_float, help="pad flexural rigidity, N m^2")
-    p.add_argument("--freq", required=True, type=finite_float, metavar="HZ", help="crank Hz")
+    p.add_argument("--ei", type=finite_float, help="pad flexural rigidity, N m^2 (planar)")
+    p.add_argument("--freq", type=finite_float, metavar="HZ", help="crank Hz (planar)")
+    p.add_argument(
+        "--policy",
+        metavar="SPEC",
+        help="pretrained, a run folder, a model .zip or GAIT@HZ: analyse this policy's gait "
+        "instead of the planar robot",
+    )
+    p.add_argument(
+        "--terrain",
+        choices=GAIT_TERRAINS,
+        default="ground",
+        help="with --policy: the surface (default: ground)",
+    )
+    p.add_argument(
+        "--duration",
+        type=finite_float,
+        default=30.0,
+        metavar="S",
+        help="with --policy: closed-loop run, s (default: 30)",
+    )
+    p.add_argument(
+        "--settle",
+        type=finite_float,
+        default=10.0,
+        metavar="S",
+        help="with --policy: transient left out, s (default: 10)",
+    )
     k_d = _core.default_params()["k_d"]
     p.add_argument(
         "--kd", type=finite_float, default=k_d, help=f"PRBM joint damping, N m s (default {k_d:g})"
@@ -130,7 +161,37 @@ def _result_json(r: FloquetResult) -> dict[str, Any]:
     }
 
 
+def _cmd_gait(args: argparse.Namespace) -> int:
+    from waterrunner.gait_stability import gait_floquet
+
+    flags = {
+        "policy": "--policy",
+        "terrain": "--terrain",
+        "duration_s": "--duration",
+        "settle_s": "--settle",
+        "dt": "--dt",
+    }
+    with api_errors(args, flags, {}):
+        r = gait_floquet(
+            args.policy,
+            args.terrain,
+            duration_s=args.duration,
+            settle_s=args.settle,
+            **({} if args.dt is None else {"dt": args.dt}),
+        )
+    if args.json:
+        print_json(r.summary())
+        return 0
+    print(r.markdown(), end="")
+    return 0
+
+
 def _cmd_stability(args: argparse.Namespace) -> int:
+    if args.policy is not None:
+        return _cmd_gait(args)
+    for flag, value in (("--ei", args.ei), ("--freq", args.freq)):
+        if value is None:
+            raise UsageError(args.prog, f"{flag} is required (or give --policy)")
     params = overrides(args, ("ei", "k_d"))
     with api_errors(args, _FLAGS, params):
         r = floquet(

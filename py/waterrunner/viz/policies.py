@@ -1,21 +1,18 @@
-"""Policies to record: a fixed gait (``"trot@9"``: the gait's phase offsets at a frequency) or
-a stable-baselines3 model file. A policy maps an observation (or a batch of them) to an action
-of ``WaterRunner-v0``."""
+"""The fixed gaits (``"trot@9"``: the gait's phase offsets at a frequency) as policies: each maps
+an observation (or a batch of them) to an action of ``WaterRunner-v0``. Learned policies are
+loaded by :func:`waterrunner.evaluation.load_learned_policy`."""
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from waterrunner import _core
 from waterrunner.errors import InvalidParameterError
 
-__all__ = ["GAITS", "FixedGait", "load_policy", "load_sb3_model"]
+__all__ = ["GAITS", "FixedGait"]
 
 #: Phase offsets (rad) of FR, HL, HR relative to FL for each named gait (env-core's
 #: ``Command::trot`` etc.).
@@ -74,37 +71,3 @@ class FixedGait:
 
     def __str__(self) -> str:
         return f"{self.gait}@{self.freq_hz:g}"
-
-
-def load_sb3_model(path: str | Path) -> Any:
-    """A stable-baselines3 model from its ``.zip``, trying PPO, SAC, TD3, A2C and DDPG (needs
-    the ``rl`` extra)."""
-    from stable_baselines3 import A2C, DDPG, PPO, SAC, TD3
-
-    path = Path(path)
-    if not path.is_file():
-        raise InvalidParameterError(f"policy: no such model file {str(path)!r}", "policy")
-    errors = []
-    for algo in (PPO, SAC, TD3, A2C, DDPG):
-        try:
-            return algo.load(path, device="cpu")
-        except Exception as err:  # noqa: BLE001 - try the next algorithm
-            errors.append(f"{algo.__name__}: {type(err).__name__}")
-    raise InvalidParameterError(
-        f"policy: {str(path)!r} is no SB3 model of {', '.join(errors)}", "policy"
-    )
-
-
-def load_policy(spec: str) -> tuple[Callable[[np.ndarray], np.ndarray], FixedGait | None]:
-    """``GAIT@HZ`` or a path to an SB3 ``.zip`` → (policy, the fixed gait or None). The model
-    acts deterministically."""
-    if "@" in spec and not Path(spec).exists():
-        gait = FixedGait.parse(spec)
-        return gait, gait
-    model = load_sb3_model(spec)
-
-    def act(obs: np.ndarray) -> np.ndarray:
-        action, _ = model.predict(obs, deterministic=True)
-        return np.asarray(action, dtype=np.float32)
-
-    return act, None

@@ -1,0 +1,323 @@
+"""Floquet stability of the spatial robot's gaits: a policy, learned or fixed, running on one
+surface (``waterrunner stability --policy``).
+
+The core (``env_core::analysis::gait``, docs/model.md §8.4) samples the robot's state each time
+the controller's reference phase Θ crosses 0 (once per crank period T = 1/f) and estimates the
+Floquet multipliers of the section-to-section map two ways:
+
+- **closed loop** (the paper's least squares, Eqs. 20–23): the deterministic policy runs
+  ``duration_s`` on an endless ground or water track; the sections after ``settle_s`` — the
+  25-number closed state (height, roll, pitch, heading-frame velocity, angular velocity, pad
+  deflections and rates, crank tracking errors and speeds) and the command held at the
+  crossing — are fitted as X_{i+1} ≈ J X_i + b. The policy acts every control step, which is no
+  multiple of T, so the loop is only nearly periodic: the fit's relative residual says how much
+  that matters, and the loop counts as settled when its sections stop moving away from the
+  fitted fixed point.
+- **held command**: the command the loop settled on (the mean frequency and the circular mean
+  of each offset after ``settle_s``) is held fixed, and from the loop's last section the robot
+  runs a transient, then Newton shooting finds the period-T orbit and a central-difference
+  Jacobian gives its multipliers; the least squares on perturbed one-period runs is the cross
+  check. Both use a step ≤ ``dt`` dividing T (default 5e-5 s) and differences of 1e-2 of each
+  component's scale: the spatial model's map is only piecewise smooth at finer scales (contact
+  onsets, motor limits, the water's entry, seal and withdrawal switches). The closed loop runs
+  at that step too (the largest dividing the control step), not at the training step.
+
+A gait is called Floquet-stable here when all three estimates give max|λ| < 1 and both
+classifications are a stable limit cycle.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from waterrunner import _core
+from waterrunner._validate import number as _number
+from waterrunner.envs._common import config_dict
+from waterrunner.errors import InvalidParameterError
+from waterrunner.stability import FLOQUET_DEFAULT_DT, FloquetResult, result_of
+
+__all__ = ["GAIT_TERRAINS", "ClosedLoopFit", "GaitStability", "gait_floquet"]
+
+#: The surfaces a gait is analysed on.
+GAIT_TERRAINS = ("ground", "water")
+#: Gravity used by the cost of transport (m/s²).
+G = 9.81
+
+Policy = Callable[[np.ndarray], np.ndarray]
+
+
+@dataclass(frozen=True)
+class ClosedLoopFit:
+    """The least squares on the closed loop's sections (see the module docs)."""
+
+    classification: str
+    multipliers: np.ndarray
+    """Floquet multipliers (complex), by decreasing modulus."""
+    max_abs: float
+    relative_residual: float
+    """‖residual‖ / ‖variation‖ of the fit: the share the linear map does not explain."""
+    condition: float
+    rank: int
+    pairs: int
+    """Section pairs fitted."""
+    growth: float
+    """Scaled distance from the fixed point over the fitted sections' second half over the
+    first (< 1: settling)."""
+    names: tuple[str, ...]
+    sections: np.ndarray
+    """Every section of the run (rows), in ``names`` coordinates."""
+    times: np.ndarray
+    """Time of each section (s)."""
+    commands: np.ndarray
+    """The command of each control step: frequency (Hz) and the three offsets (rad)."""
+    end: str | None
+    """How the episode ended within the run (``"flipped"``, ``"sank"``, ...), or None."""
+    speed: float
+    """Mean forward speed over the run (m/s)."""
+    cot: float
+    """Electrical cost of transport over the run."""
+
+
+@dataclass(frozen=True)
+class GaitStability:
+    """Both estimates for one policy on one surface."""
+
+    policy: str
+    terrain: str
+    freq_hz: float
+    """The settled command's frequency (Hz)."""
+    offsets: tuple[float, float, float]
+    """The settled command's offsets of FR, HL, HR relative to FL (rad)."""
+    closed_loop: ClosedLoopFit
+    shooting: FloquetResult
+    """Newton shooting with the settled command held."""
+    lstsq: FloquetResult
+    """The least squares on perturbed one-period runs with the settled command held."""
+    duration_s: float
+    settle_s: float
+    seed: int
+
+    @property
+    def stable(self) -> bool:
+        """Every estimate gives max|λ| < 1, and the closed loop and the shooting each find a
+        stable limit cycle."""
+        maxima = (self.closed_loop.max_abs, self.shooting.max_abs, self.lstsq.max_abs)
+        return (
+            all(math.isfinite(m) and m < 1.0 for m in maxima)
+            and self.closed_loop.classification == "stable_limit_cycle"
+            and self.shooting.classification == "stable_limit_cycle"
+        )
+
+    def summary(self) -> dict[str, Any]:
+        """The numbers of the report, JSON-ready."""
+
+        def est(r: Any) -> dict[str, Any]:
+            return {
+                "classification": r.classification,
+                "max_abs": _finite(r.max_abs),
+                "multipliers": [[float(c.real), float(c.imag)] for c in r.multipliers[:6]],
+            }
+
+        closed = est(self.closed_loop) | {
+            "relative_residual": self.closed_loop.relative_residual,
+            "pairs": self.closed_loop.pairs,
+            "growth": _finite(self.closed_loop.growth),
+            "end": self.closed_loop.end,
+            "speed": self.closed_loop.speed,
+            "cot": _finite(self.closed_loop.cot),
+        }
+        shooting = est(self.shooting) | {
+            "residual": self.shooting.residual,
+            "iterations": self.shooting.iterations,
+            "fd_sensitivity": self.shooting.fd_sensitivity,
+        }
+        lstsq = est(self.lstsq) | {"relative_residual": self.lstsq.relative_residual}
+        return {
+            "policy": self.policy,
+            "terrain": self.terrain,
+            "stable": self.stable,
+            "command": {"freq_hz": self.freq_hz, "offsets": list(self.offsets)},
+            "closed_loop": closed,
+            "held_shooting": shooting,
+            "held_lstsq": lstsq,
+            "period": self.shooting.period,
+            "dt": self.shooting.dt,
+            "seed": self.seed,
+            "duration_s": self.duration_s,
+            "settle_s": self.settle_s,
+        }
+
+    def rows(self) -> list[tuple[str, str, str, str]]:
+        """(estimate, class, max|λ|, quality) rows of the report's table."""
+        c, s, q = self.closed_loop, self.shooting, self.lstsq
+        return [
+            (
+                "closed loop, least squares",
+                c.classification.replace("_", " "),
+                _fmt(c.max_abs),
+                f"residual {c.relative_residual:.2f}, {c.pairs} pairs, growth {c.growth:.2f}",
+            ),
+            (
+                "held command, shooting",
+                s.classification.replace("_", " "),
+                _fmt(s.max_abs),
+                f"Newton residual {_fmt(s.residual, '.1e')}, Jacobian change with a 10x step "
+                f"{_fmt(s.fd_sensitivity, '.2f')}",
+            ),
+            (
+                "held command, least squares",
+                q.classification.replace("_", " "),
+                _fmt(q.max_abs),
+                f"residual {_fmt(q.relative_residual, '.2f')}",
+            ),
+        ]
+
+    def markdown(self) -> str:
+        """A section of the evaluation report."""
+        off = ", ".join(
+            f"{n} {v / math.pi:+.2f}π"
+            for n, v in zip(("FR", "HL", "HR"), self.offsets, strict=True)
+        )
+        verdict = "Floquet-stable" if self.stable else "not shown stable"
+        lines = [
+            f"### {self.terrain}: {verdict}",
+            "",
+            f"Settled command {self.freq_hz:.2f} Hz, offsets {off}; over the run "
+            f"{self.closed_loop.speed:.2f} m/s, COT {_fmt(self.closed_loop.cot, '.1f')}"
+            + (f", ended: {self.closed_loop.end}" if self.closed_loop.end else "")
+            + ".",
+            "",
+            "| estimate | class | max abs(λ) | fit |",
+            "|---|---|---|---|",
+        ]
+        lines += [f"| {a} | {b} | {m} | {d} |" for a, b, m, d in self.rows()]
+        return "\n".join(lines) + "\n"
+
+
+def _finite(v: float | None) -> float | None:
+    return None if v is None or not math.isfinite(v) else float(v)
+
+
+def _fmt(v: float | None, spec: str = ".3f") -> str:
+    return "–" if v is None or not math.isfinite(v) else f"{v:{spec}}"
+
+
+def _resolve(policy: object, env_kwargs: Mapping[str, Any] | None) -> tuple[Policy, str, dict]:
+    """A policy callable, its label and the env arguments it runs with."""
+    if isinstance(policy, (str, Path)):
+        from waterrunner.evaluation import load_learned_policy
+
+        loaded = load_learned_policy(policy, env_kwargs=env_kwargs)
+        kwargs = dict(loaded.env_kwargs)
+        if loaded.gait is not None:
+            kwargs.setdefault("initial_freq_hz", loaded.gait.freq_hz)
+        return loaded.policy, loaded.label, kwargs
+    if callable(policy):
+        return policy, getattr(policy, "name", type(policy).__name__), dict(env_kwargs or {})
+    raise InvalidParameterError(
+        f"policy must be a run folder, a model file, GAIT@HZ or a callable, got {policy!r}",
+        "policy",
+    )
+
+
+def gait_floquet(
+    policy: str | Path | Policy,
+    terrain: str = "ground",
+    *,
+    seed: int | None = None,
+    duration_s: float = 30.0,
+    settle_s: float = 10.0,
+    dt: float = FLOQUET_DEFAULT_DT,
+    env_kwargs: Mapping[str, Any] | None = None,
+) -> GaitStability:
+    """The Floquet analysis of ``policy``'s gait on ``terrain`` (see the module docs).
+
+    Args:
+        policy: A run folder, an SB3 model file, ``"GAIT@HZ"`` (as ``waterrunner evaluate``
+            takes them) or a batch policy ``(N, 47) → (N, 4)``.
+        terrain: ``"ground"`` or ``"water"`` (endless).
+        seed: The episode's seed (None: the first held-out evaluation seed).
+        duration_s: Length of the closed-loop run (s).
+        settle_s: Transient left out of the fits and of the settled command (s).
+        dt: Largest integration step of the held-command analysis (s).
+        env_kwargs: Env arguments over the run's (``randomization`` is turned off; the
+            terrain and time limit are the analysis').
+
+    Raises:
+        InvalidParameterError: (a ``ValueError``) naming the bad argument.
+    """
+    from waterrunner.runs import EVAL_SEED
+
+    if terrain not in GAIT_TERRAINS:
+        raise InvalidParameterError(
+            f"terrain must be one of {GAIT_TERRAINS}, got {terrain!r}", "terrain"
+        )
+    duration_s = _number("duration_s", duration_s, minimum=0.0, strict=True)
+    settle_s = _number("settle_s", settle_s, minimum=0.0)
+    if settle_s >= duration_s:
+        raise InvalidParameterError(
+            f"settle_s must be < duration_s = {duration_s:g}, got {settle_s:g}", "settle_s"
+        )
+    dt = _number("dt", dt, minimum=0.0, strict=True)
+    seed = EVAL_SEED if seed is None else seed
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
+        raise InvalidParameterError(f"seed must be an int in [0, 2**64), got {seed!r}", "seed")
+    act, label, kwargs = _resolve(policy, env_kwargs)
+    for key in ("terrain", "max_episode_steps", "randomization"):
+        kwargs.pop(key, None)
+    config = config_dict("gait_floquet", kwargs)
+    config["terrain"] = terrain
+    control_dt = float(config.get("control_dt", _core.default_env_config()["control_dt"]))
+    steps = max(1, round(duration_s / control_dt))
+    # The loop runs at the analysis' step too (the largest <= dt dividing the control step):
+    # at the training step the integration error at contact onsets alone spreads the sections
+    # by ~2e-2 of their scale (env_core::analysis::gait::SETTLED_SPREAD).
+    config["dt"] = control_dt / math.ceil(control_dt / dt - 1e-9)
+
+    def single(obs: np.ndarray) -> np.ndarray:
+        return np.asarray(act(obs[None, :]), dtype=np.float32)[0]
+
+    raw = _core.floquet_gait(config, int(seed), single, steps, settle_s, dt)
+    closed = raw["closed_loop"]
+    params = _core.default_params() | dict(config.get("params") or {})
+    mass = float(params["robot_mass"]) + 4.0 * float(params["gamma"]) * float(params["pad_mass"])
+    distance = float(closed["distance"])
+    fit = ClosedLoopFit(
+        classification=closed["classification"],
+        multipliers=np.asarray(closed["multipliers"], dtype=complex),
+        max_abs=float(closed["max_abs"]),
+        relative_residual=float(closed["relative_residual"]),
+        condition=float(closed["condition"]),
+        rank=int(closed["rank"]),
+        pairs=int(closed["pairs"]),
+        growth=float(closed["growth"]),
+        names=tuple(closed["names"]),
+        sections=closed["sections"],
+        times=closed["times"],
+        commands=closed["commands"],
+        end=closed["end"],
+        speed=distance / (steps * control_dt),
+        cot=float(closed["energy"]) / (mass * G * distance) if distance > 0 else math.inf,
+    )
+    held = raw["held"]
+    shooting = result_of(dict(held["shooting"]) | {"dt": held["dt"]}, "shooting", "closed")
+    lstsq = result_of(dict(held["lstsq"]) | {"dt": held["dt"]}, "lstsq", "closed")
+    freq, *offsets = (float(v) for v in raw["command"])
+    return GaitStability(
+        policy=label,
+        terrain=terrain,
+        freq_hz=freq,
+        offsets=(offsets[0], offsets[1], offsets[2]),
+        closed_loop=fit,
+        shooting=shooting,
+        lstsq=lstsq,
+        duration_s=duration_s,
+        settle_s=settle_s,
+        seed=int(seed),
+    )
