@@ -9,7 +9,7 @@ OUT    ?= out
 RUST_SOURCES := $(shell find env-core py/src -name '*.rs') Cargo.toml env-core/Cargo.toml py/Cargo.toml
 export PATH := $(CURDIR)/$(BIN):$(PATH)
 
-.PHONY: demo test test-rust test-python lint test-slow bench train clean
+.PHONY: demo test test-rust test-python lint test-slow bench train pretrained clean
 
 $(BIN)/activate:
 	$(PYTHON) -m venv $(VENV)
@@ -21,9 +21,12 @@ $(VENV)/.installed: $(BIN)/activate pyproject.toml $(RUST_SOURCES)
 	$(BIN)/pip install -q --no-build-isolation -e '.[dev]'
 	@touch $@
 
+# The paper report, then the shipped policy: evaluated against the fixed-gait baselines on the
+# 100 held-out seeds with its Floquet stability, one mixed-terrain episode recorded, a summary.
 demo: $(VENV)/.installed
 	$(BIN)/waterrunner paper --out $(OUT)
-	$(BIN)/waterrunner record --policy trot@12 --terrain mixed --out $(OUT)/episode.rrd
+	$(BIN)/waterrunner record --policy pretrained --terrain mixed --seed 1000000 --out $(OUT)/episode.rrd
+	$(BIN)/waterrunner evaluate --policy pretrained --stability --summary --quiet --out $(OUT)/pretrained
 
 test: lint test-rust test-python
 
@@ -44,11 +47,19 @@ test-slow: $(VENV)/.installed
 	$(PY) -m pytest -q -m slow
 
 # Gait learning with the default budget of training/hyperparams/ppo.yml (n_timesteps; about
-# 15 min on 2 cores): a run folder under runs/. Not part of `make test`.
+# 15 min on 2 cores): a run folder under runs/, the command that made the shipped `pretrained`
+# policy. Not part of `make test`.
 # More flags: make train TRAIN_ARGS="--seed 1 --env-kwarg terrain=water".
 TRAIN_ARGS ?=
 train: $(VENV)/.installed
 	$(BIN)/waterrunner train --algo ppo --out runs $(TRAIN_ARGS)
+
+# Ship a run folder as the package's `pretrained` policy: make pretrained RUN=runs/<run folder>.
+PRETRAINED := py/waterrunner/data/pretrained
+pretrained:
+	@test -n "$(RUN)" || (echo "usage: make pretrained RUN=runs/<run folder>" && exit 2)
+	rm -rf $(PRETRAINED) && mkdir -p $(PRETRAINED)
+	cp $(RUN)/config.yml $(RUN)/command.txt $(RUN)/model.zip $(RUN)/vecnormalize.pkl $(RUN)/progress.csv $(RUN)/curves.png $(PRETRAINED)/
 
 # Speed figures of the README: criterion benches of env-core (about 30 s).
 bench:

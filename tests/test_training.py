@@ -131,7 +131,10 @@ def test_config_yml_round_trips_and_holds_everything(run_dir):
     assert config["hyperparam_overrides"] == {"n_steps": 64, "batch_size": 64, "n_epochs": 1}
     assert config["algo_kwargs"]["n_steps"] == 64 and config["algo_kwargs"]["gamma"] == 0.99
     assert config["normalize"]["norm_obs"] is True and config["normalize"]["norm_reward"] is True
-    assert config["env_kwargs"] == {"max_episode_steps": 20, "reward": {"energy": 0.1}}
+    # The file's env arguments, the command line's over them key by key.
+    hp = runs.load_hyperparams(runs.default_hyperparams_file("ppo"), "WaterRunner-v0")
+    expected = {**hp.env_kwargs, "max_episode_steps": 20, "reward": {"energy": 0.1}}
+    assert config["env_kwargs"] == expected
     assert config["eval"] == {
         "freq": 128,
         "episodes": 2,
@@ -139,7 +142,8 @@ def test_config_yml_round_trips_and_holds_everything(run_dir):
         "terrain": "mixed",
         "max_episode_steps": 20,
     }
-    env = WaterRunnerVectorEnv(1, reward={"energy": 0.1})
+    env_args = {k: v for k, v in expected.items() if k != "max_episode_steps"}
+    env = WaterRunnerVectorEnv(1, **env_args)
     assert config["env_config"] == jsonable(env.config)  # the env's arguments reached it
     assert config["env_config"]["reward"]["energy"] == 0.1
     assert set(config["versions"]) >= {"waterrunner", "stable_baselines3", "torch", "python"}
@@ -424,11 +428,23 @@ def test_the_script_names_the_flag_too(tmp_path):
 # the files' YAML and the hyperparameter files
 
 
+def test_evaluation_runs_the_task_not_the_training_distribution(run_dir):
+    trained = runs.read_config(run_dir / "config.yml")["env_kwargs"]
+    assert trained["reward"] == {"energy": 0.1} and trained["max_episode_steps"] == 20
+    loaded = load_learned_policy(run_dir)
+    assert "reward" not in loaded.env_kwargs and loaded.env_kwargs["max_episode_steps"] == 20
+    assert runs.task_kwargs({"randomization": {}, "mixed_track": {}, "control_dt": 0.1}) == {
+        "control_dt": 0.1
+    }
+
+
 def test_the_hyperparameter_files_load():
     for algo in runs.ALGOS:
         hp = runs.load_hyperparams(runs.default_hyperparams_file(algo), "WaterRunner-v0")
         assert hp.n_envs >= 1 and hp.n_timesteps >= 1 and hp.policy == "MlpPolicy"
-        assert hp.normalize["norm_obs"] is True and hp.env_kwargs == {}
+        assert hp.normalize["norm_obs"] is True
+        # The files shape the training distribution only, never the task it is judged on.
+        assert set(hp.env_kwargs) <= set(runs.TRAINING_ONLY), hp.env_kwargs
         assert "gamma" in hp.algo_kwargs
     ppo = runs.load_hyperparams(runs.default_hyperparams_file("ppo"), "WaterRunner-v0")
     assert ppo.normalize["norm_reward"] is True

@@ -67,8 +67,9 @@ pub enum ModelError {
     /// An analysis the system cannot support (e.g. Newton shooting on a map that is not smooth).
     #[error("unsupported: {0}")]
     Unsupported(String),
-    /// The state became non-finite: the simulation blew up (step too large, or bad parameters).
-    #[error("simulation diverged at t = {t:.6} s (non-finite {what})")]
+    /// The simulation blew up (a non-finite or absurd state: step too large, or bad parameters),
+    /// or a run that needs a gait left it (tipped over, sank).
+    #[error("simulation diverged at t = {t:.6} s: {what}")]
     Diverged {
         /// Simulated time of the first non-finite state (s).
         t: f64,

@@ -30,7 +30,7 @@ fn config() -> EnvConfig {
             height: 0.005,
         },
         // Tight tip-over limits, so that episodes end within the run and are reset.
-        termination: Termination { max_roll: 0.2, max_pitch: 0.2 },
+        termination: Termination { max_roll: 0.25, max_pitch: 0.25 },
         ..EnvConfig::default()
     }
 }

@@ -1,10 +1,11 @@
 //! Observations, rewards and information stay finite whatever the actions: 16 robots under
-//! random and out-of-range actions on mixed tracks with wide domain randomisation, reset by mask
+//! random and out-of-range actions on mixed tracks (half of them starting on water) with wide
+//! domain randomisation (the beach slope too), reset by mask
 //! when done, for 400 control steps; the reward is always the sum of its reported terms. And a
 //! robot whose state blows up (pads so stiff that the physics step cannot follow them) is
 //! terminated with the `diverged` flag, its observation still finite.
 
-use env_core::env::{Randomization, ResetNoise, UniformRange};
+use env_core::env::{MixedTrack, Randomization, ResetNoise, UniformRange};
 use env_core::prelude::*;
 
 #[test]
@@ -12,12 +13,14 @@ fn random_actions_never_give_non_finite_outputs() {
     let n = 16;
     let config = EnvConfig {
         control_dt: 0.01,
+        terrain: TerrainPreset::Mixed(MixedTrack { water_first: 0.5, ..MixedTrack::default() }),
         randomization: Randomization {
             ei: Some(UniformRange::new(2e-4, 6e-3)),
             k_d: Some(UniformRange::new(0.0, 0.01)),
             mu_k: Some(UniformRange::new(0.1, 0.8)),
             robot_mass: Some(UniformRange::new(0.05, 0.2)),
             c_d_star: Some(UniformRange::new(0.3, 1.2)),
+            shore_angle: Some(UniformRange::new(0.05, 1.5)),
         },
         reset_noise: ResetNoise {
             crank_phase: 3.0,

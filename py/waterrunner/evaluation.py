@@ -214,7 +214,8 @@ class LoadedPolicy:
     algo: str | None = None
     model_path: str | None = None
     vecnormalize_path: str | None = None
-    #: The env arguments of the run (terrain and time limit included), {} otherwise.
+    #: The env arguments of the run's task (:func:`waterrunner.runs.task_kwargs`: without the
+    #: reward, randomisation and track ranges) and the caller's, {} otherwise.
     env_kwargs: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -286,7 +287,7 @@ def load_learned_policy(
                 f"policy: {str(path / 'config.yml')!r} names no algorithm of {runs.ALGOS}",
                 "policy",
             )
-        kwargs = {**dict(config.get("env_kwargs") or {}), **extra}
+        kwargs = {**runs.task_kwargs(config.get("env_kwargs") or {}), **extra}
         model = _load_model(path / "model.zip", algo)
         check_spaces(model, kwargs, f"{text!r}")
         try:
@@ -391,11 +392,21 @@ def command_stats(surface: np.ndarray, actions: np.ndarray) -> dict[str, dict[st
 
 def _recorded_stats(rec: _Recorder, steps: np.ndarray) -> dict[str, dict[str, Any]]:
     """:func:`command_stats` over the steps each episode was running (call t of env i counts
-    while t < ``steps[i]``: evaluate calls the policy for finished envs too)."""
+    while t < ``steps[i]``: evaluate calls the policy for finished envs too), with the mean
+    change of the commanded frequency from one control step to the next while the body stays
+    over the same surface (``freq_change_hz_mean``, Hz per step)."""
     surface = np.stack(rec.surface)  # (T, N)
     actions = np.stack(rec.actions)  # (T, N, 4)
     live = np.arange(surface.shape[0])[:, None] < steps[None, :]
-    return command_stats(surface[live], actions[live])
+    stats = command_stats(surface[live], actions[live])
+    # Steadiness: |f_t - f_(t-1)| over consecutive live steps on the same surface.
+    f = _freq_hz(actions[:, :, 0])
+    same = live[1:] & (surface[1:] == surface[:-1])
+    change = np.abs(np.diff(f, axis=0))
+    for code, name in enumerate(SURFACES):
+        mask = same & (surface[1:] == bool(code))
+        stats[name]["freq_change_hz_mean"] = float(change[mask].mean()) if mask.any() else None
+    return stats
 
 
 # --------------------------------------------------------------------------------------------
@@ -521,6 +532,46 @@ class Comparison:
             "commands": self.commands,
         }
 
+    def summary(self, stability: Mapping[str, Mapping[str, Any]] | None = None) -> str:
+        """A short plain-text table: success, cost of transport and speed of the policy and the
+        baselines, what it commands per surface and, given :meth:`GaitStability.summary
+        <waterrunner.gait_stability.GaitStability.summary>` per terrain, the Floquet verdicts."""
+        lines = [
+            f"{self.policy.label} on {_terrain_name(self.terrain)}, {self.episodes} held-out "
+            f"episodes (seeds {self.seed}…{self.seed + self.episodes - 1})",
+            f"{'':44} {'success':>8} {'COT':>6} {'speed':>10}",
+        ]
+        for key, r in self.results.items():
+            name = {"policy": self.policy.label, "best_gait": f"best fixed gait {r.policy}"}.get(
+                key, r.policy
+            )
+            lines.append(
+                f"{name[:44]:44} {100 * r.success_rate:7.0f}% {r.summary()['cot']:6.2f} "
+                f"{r.summary()['speed_mean']:6.2f} m/s"
+            )
+        for name in SURFACES:
+            c = self.commands.get(name, {})
+            if c.get("steps"):
+                step = c.get("freq_change_hz_mean")
+                lines.append(
+                    f"on {name}: {c['freq_hz_mean']:.1f} ± {c['freq_hz_std']:.1f} Hz, "
+                    f"mean |Δf| {step:.2f} Hz per step"
+                    if step is not None
+                    else f"on {name}: {c['freq_hz_mean']:.1f} ± {c['freq_hz_std']:.1f} Hz"
+                )
+        for terrain, g in (stability or {}).items():
+            verdict = "Floquet-stable" if g["stable"] else "not shown Floquet-stable"
+            maxima = ", ".join(
+                f"{label} {'–' if g[key]['max_abs'] is None else format(g[key]['max_abs'], '.2f')}"
+                for key, label in (
+                    ("closed_loop", "closed loop"),
+                    ("held_shooting", "shooting"),
+                    ("held_lstsq", "held lstsq"),
+                )
+            )
+            lines.append(f"gait on {terrain}: {verdict} (max|λ|: {maxima})")
+        return "\n".join(lines) + "\n"
+
     def markdown(self) -> str:
         """The report: the results table (the columns of ``waterrunner baselines``), how the
         baselines were chosen, and the policy's commands per surface."""
@@ -579,24 +630,30 @@ class Comparison:
             "",
             "## What the policy commands, by the surface under the body",
             "",
-            "| surface | steps | frequency Hz (mean ± sd) | FR offset | HL offset | HR offset |",
-            "|---|---|---|---|---|---|",
+            "| surface | steps | frequency Hz (mean ± sd) | mean abs(Δf) per step Hz "
+            "| FR offset | HL offset | HR offset |",
+            "|---|---|---|---|---|---|---|",
         ]
         for name in SURFACES:
             c = self.commands.get(name, {})
             if not c.get("steps"):
-                lines.append(f"| {name} | 0 | – | – | – | – |")
+                lines.append(f"| {name} | 0 | – | – | – | – | – |")
                 continue
             offs = [
                 f"{c[f'offset_{o}_mean'] / math.pi:+.2f}π (R {c[f'offset_{o}_resultant']:.2f})"
                 for o in OFFSETS
             ]
             freq = f"{c['freq_hz_mean']:.2f} ± {c['freq_hz_std']:.2f}"
-            lines.append(f"| {name} | {c['steps']} | {freq} | " + " | ".join(offs) + " |")
+            step = c.get("freq_change_hz_mean")
+            step_text = "–" if step is None else f"{step:.2f}"
+            lines.append(
+                f"| {name} | {c['steps']} | {freq} | {step_text} | " + " | ".join(offs) + " |"
+            )
         lines += [
             "",
             "Offsets relative to FL, circular means in (−π, π] with the mean resultant length "
-            "R (1: constant). A trot is FR π, HL π, HR 0.",
+            "R (1: constant). A trot is FR π, HL π, HR 0. Δf: the change of the commanded "
+            "frequency from one control step to the next while the body stays over the surface.",
             "",
             "## Definitions",
             "",

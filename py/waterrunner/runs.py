@@ -48,6 +48,8 @@ from waterrunner.errors import InvalidParameterError
 __all__ = [
     "ALGOS",
     "EVAL_SEED",
+    "TRAINING_ONLY",
+    "task_kwargs",
     "PROGRESS_COLUMNS",
     "RUN_FILES",
     "HyperParams",
@@ -69,6 +71,11 @@ __all__ = [
 ALGOS = ("ppo", "sac")
 #: First held-out evaluation seed: evaluation episode i is reset with ``EVAL_SEED + i``.
 EVAL_SEED = 10**6
+#: Env arguments that shape only the training distribution — the reward, domain randomisation
+#: and the random track's ranges — and not the task a policy is judged on: evaluation (during
+#: training and by ``waterrunner evaluate``, ``record`` and ``stability``) leaves them out, so a
+#: policy and the baselines always run the same default task.
+TRAINING_ONLY = ("reward", "randomization", "mixed_track")
 #: The files of a finished run folder.
 RUN_FILES = (
     "config.yml",
@@ -437,3 +444,8 @@ def read_config(path: str | Path) -> dict[str, Any]:
 def missing_files(run_dir: str | Path, names: Sequence[str] = RUN_FILES) -> list[str]:
     """The files of ``names`` that ``run_dir`` lacks."""
     return [n for n in names if not (Path(run_dir) / n).is_file()]
+
+
+def task_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """A run's env arguments without the :data:`TRAINING_ONLY` ones: the task it is judged on."""
+    return {k: v for k, v in env_kwargs.items() if k not in TRAINING_ONLY}

@@ -27,8 +27,18 @@ WaterRunner-v0:
   policy_kwargs:
     net_arch: {"pi": [64, 64], "vf": [64, 64]}
     activation_fn: tanh
+    # Start exploring at sigma 0.37 rather than 1: with 1, 58 % of the first commands clip at
+    # +-1 and the policy learns a bang-bang frequency.
+    log_std_init: -1.0
   normalize:
     norm_obs: true
     norm_reward: true
     clip_obs: 10.0
-  env_kwargs: {}
+  # The crossing reward and randomised tracks (README, "Gait learning"): no alive bonus (it paid
+  # for dawdling), a success bonus and a failure penalty, progress paid once per metre, a
+  # smoothness term, and energy at 0.1 per W (0.15 learned to fail early); tracks start on
+  # water one time in four, the beach slopes 5-20 deg, the pads' EI spans Fig. 13's range.
+  env_kwargs:
+    reward: {"alive": 0.0, "success": 20.0, "failure": 20.0, "progress": 5.0, "action_rate": 4.0, "energy": 0.1}
+    mixed_track: {"water_first": 0.25}
+    randomization: {"ei": [7.65e-4, 1.81e-3], "shore_angle": [0.0873, 0.349]}

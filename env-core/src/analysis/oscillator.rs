@@ -120,7 +120,7 @@ impl PeriodicSystem for ForcedOscillator {
                 z = rk4_step(self, i as Real * dt, &z, dt);
             }
             if let Some(i) = z.iter().position(|v| !v.is_finite()) {
-                let what = ["x", "v"][i].to_owned();
+                let what = format!("non-finite {}", ["x", "v"][i]);
                 return Err(ModelError::Diverged { t: (k + 1) as Real * self.period(), what });
             }
             out.push(z.to_vec());

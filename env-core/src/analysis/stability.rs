@@ -427,7 +427,14 @@ pub fn analyse<S: PeriodicSystem + ?Sized>(
     let mut reference = last.clone();
     match o.method {
         Method::Shooting => {
-            let fit = shooting(system, &closest_return(&transient, &scale), &o.shooting)?;
+            let fit = match shooting(system, &closest_return(&transient, &scale), &o.shooting) {
+                Ok(fit) => fit,
+                Err(e @ ModelError::Diverged { .. }) => {
+                    out.diverged = Some(e.to_string());
+                    return Ok(out);
+                }
+                Err(e) => return Err(e),
+            };
             reference = fit.fixed_point.clone();
             out.iterations = Some(fit.iterations);
             out.residual = Some(fit.residual);

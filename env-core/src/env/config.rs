@@ -26,26 +26,36 @@ use crate::rng::Rng;
 use crate::spatial::SpatialOptions;
 
 config_struct! {
-    /// Segment length ranges of the `mixed` track: ground, water, ground, each length drawn per
-    /// episode from the robot's RNG.
+    /// The `mixed` track: three segments, ground, water, ground — or, with probability
+    /// `water_first`, water, ground, water — each length drawn per episode from the robot's RNG
+    /// from the range of its place (the first, middle and last segment).
     #[derive(Debug, Clone, Copy, PartialEq)]
     pub struct MixedTrack {
-        /// Length range of the first (start) ground segment.
+        /// Length range of the first (start) segment.
         first_ground: UniformRange = UniformRange::new(0.5, 1.5), "m", Rule::PositiveRange;
-        /// Length range of the water segment.
+        /// Length range of the middle segment.
         water: UniformRange = UniformRange::new(1.0, 3.0), "m", Rule::PositiveRange;
-        /// Length range of the last ground segment.
+        /// Length range of the last segment.
         last_ground: UniformRange = UniformRange::new(0.5, 1.5), "m", Rule::PositiveRange;
+        /// Probability that the track starts on water (water, ground, water; the robot then gets
+        /// the running start).
+        water_first: Real = 0.0, "", Rule::Fraction;
     }
 }
 
 impl MixedTrack {
-    /// Segment lengths of one episode: three draws, in the order ground, water, ground.
+    /// The segments of one episode: four draws, the three lengths in order and the first
+    /// surface (always drawn, so the rest of the stream does not depend on `water_first`).
     pub fn draw(&self, rng: &mut Rng) -> [(Surface, Real); 3] {
         let a = self.first_ground.sample(rng);
         let b = self.water.sample(rng);
         let c = self.last_ground.sample(rng);
-        [(Surface::Ground, a), (Surface::Water, b), (Surface::Ground, c)]
+        let (out, mid) = if rng.unit() < self.water_first {
+            (Surface::Water, Surface::Ground)
+        } else {
+            (Surface::Ground, Surface::Water)
+        };
+        [(out, a), (mid, b), (out, c)]
     }
 }
 
@@ -173,6 +183,8 @@ config_struct! {
         robot_mass: Option<UniformRange> = None, "kg", Rule::ParamRange;
         /// Water drag coefficient C_D*.
         c_d_star: Option<UniformRange> = None, "", Rule::ParamRange;
+        /// Slope of the beach under the water at each shore.
+        shore_angle: Option<UniformRange> = None, "rad", Rule::ParamRange;
     }
 }
 
@@ -547,6 +559,31 @@ mod tests {
         assert!("lava".parse::<TerrainPreset>().is_err());
     }
 
+    /// `water_first` mirrors the track's surfaces with its probability, and the stream advances
+    /// by the same four draws whatever it is.
+    #[test]
+    fn the_first_surface_is_drawn_with_its_probability() {
+        let mut terrain = Terrain::default();
+        let track = |p: Real| TerrainPreset::Mixed(MixedTrack { water_first: p, ..MixedTrack::default() });
+        let (mut a, mut b) = (Rng::new(5), Rng::new(5));
+        let mut water_first = 0;
+        for _ in 0..1000 {
+            track(0.3).build_into(&mut terrain, &mut a).unwrap();
+            let s = terrain.segments();
+            water_first += (s[0].surface == Surface::Water) as usize;
+            assert!(s[0].surface == s[2].surface && s[1].surface != s[0].surface);
+            track(0.0).build_into(&mut terrain, &mut b).unwrap();
+            assert_eq!(terrain.segments()[0].surface, Surface::Ground);
+        }
+        assert_eq!(a, b, "four draws either way");
+        // 1000 draws at p = 0.3: sd ≈ 14.5.
+        assert!((240..=360).contains(&water_first), "{water_first}");
+        let bad = EnvConfig { terrain: track(1.5), ..EnvConfig::default() };
+        assert!(
+            matches!(bad.validate(), Err(ModelError::InvalidOption { name, .. }) if name == "mixed_track.water_first")
+        );
+    }
+
     #[test]
     fn randomization_draws_one_number_per_field_and_checks_its_ends() {
         let r = Randomization { k_d: Some(UniformRange::new(1e-3, 5e-3)), ..Randomization::default() };
@@ -557,6 +594,11 @@ mod tests {
         assert_eq!(p.ei, Params::default().ei);
         Randomization::default().apply(&mut Params::default(), &mut b);
         assert_eq!(a, b, "same stream position whichever fields are on");
+        let shore =
+            Randomization { shore_angle: Some(UniformRange::new(0.1, 0.5)), ..Randomization::default() };
+        let mut q = Params::default();
+        shore.apply(&mut q, &mut Rng::new(9));
+        assert!((0.1..=0.5).contains(&q.shore_angle) && q.shore_angle != Params::default().shore_angle);
         let bad = Randomization { mu_k: Some(UniformRange::new(0.5, 0.9)), ..Randomization::default() };
         let c = EnvConfig { randomization: bad, ..EnvConfig::default() };
         assert!(

@@ -10,8 +10,8 @@
 //! undeflected. On ground it starts at rest with the cranks still: the policy spins the motors
 //! up. On water (a track that starts with water) it gets a running start: cranks turning at
 //! `initial_freq_hz` and the body moving forward at `start_speed`. Its RNG then supplies, in
-//! this fixed order: the track (three draws, `mixed` only), the randomised parameters (five
-//! draws, always, see [`crate::env::Randomization::apply`]) and the reset perturbations (nine
+//! this fixed order: the track (four draws, `mixed` only: the lengths and the first surface),
+//! the randomised parameters (six draws, always, see [`crate::env::Randomization::apply`]) and the reset perturbations (nine
 //! draws, always: reference phase, the four cranks' jitter, yaw, v_x, v_y, drop height; see
 //! [`crate::env::ResetNoise`]).
 //!

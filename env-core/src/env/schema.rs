@@ -159,6 +159,8 @@ pub enum Rule {
     NonNegative,
     /// In (0, max].
     UpTo(Real),
+    /// In [0, 1] (probabilities).
+    Fraction,
     /// Finite ends, low ≤ high, low > 0 (lengths).
     PositiveRange,
     /// Finite ends, low ≤ high, each end valid for the `Params` field of the same name
@@ -176,6 +178,7 @@ impl Rule {
             Self::UpTo(max) if *max == std::f64::consts::PI => "must be in (0, π]".into(),
             Self::UpTo(max) if *max == std::f64::consts::FRAC_PI_2 => "must be in (0, π/2]".into(),
             Self::UpTo(max) => format!("must be in (0, {max}]"),
+            Self::Fraction => "must be in [0, 1]".into(),
             Self::PositiveRange => "low <= high, both finite, low > 0".into(),
             Self::ParamRange => "low <= high, both valid values of the parameter".into(),
         }
@@ -195,12 +198,13 @@ impl Rule {
             Ok(())
         };
         match (self, value) {
-            (Self::Positive | Self::NonNegative | Self::UpTo(_), Value::Real(v)) => {
+            (Self::Positive | Self::NonNegative | Self::UpTo(_) | Self::Fraction, Value::Real(v)) => {
                 let ok = v.is_finite()
                     && match self {
                         Self::Positive => v > 0.0,
                         Self::NonNegative => v >= 0.0,
                         Self::UpTo(max) => v > 0.0 && v <= *max,
+                        Self::Fraction => (0.0..=1.0).contains(&v),
                         _ => unreachable!(),
                     };
                 if ok {
@@ -394,6 +398,8 @@ mod tests {
                 && !ok(Rule::NonNegative, Real::NAN)
         );
         assert!(ok(Rule::UpTo(2.0), 2.0) && !ok(Rule::UpTo(2.0), 2.0001) && !ok(Rule::UpTo(2.0), 0.0));
+        assert!(ok(Rule::Fraction, 0.0) && ok(Rule::Fraction, 1.0) && !ok(Rule::Fraction, 1.01));
+        assert!(!ok(Rule::Fraction, -0.0001) && !ok(Rule::Fraction, Real::NAN));
         let range = |lo, hi| Rule::PositiveRange.check("r", Value::Range(UniformRange::new(lo, hi))).is_ok();
         assert!(range(0.5, 1.0) && !range(0.0, 1.0) && !range(1.0, 0.5) && !range(0.5, Real::NAN));
     }

@@ -278,7 +278,7 @@ impl PlanarModel {
             if let Some(i) = x.iter().position(|v| !v.is_finite()) {
                 const NAMES: [&str; STATE_LEN] =
                     ["x", "y", "vx", "vy", "theta_t[0]", "dtheta_t[0]", "theta_t[1]", "dtheta_t[1]"];
-                return Err(ModelError::Diverged { t: t + dt, what: NAMES[i].to_owned() });
+                return Err(ModelError::Diverged { t: t + dt, what: format!("non-finite {}", NAMES[i]) });
             }
         }
         if stepper.failed.get() {

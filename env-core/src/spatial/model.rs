@@ -377,7 +377,10 @@ impl SpatialModel {
             *v *= inv_n;
         }
         if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-            return Err(ModelError::Diverged { t: state.t + dt, what: format!("spatial state[{i}]") });
+            return Err(ModelError::Diverged {
+                t: state.t + dt,
+                what: format!("non-finite spatial state[{i}]"),
+            });
         }
         // A finite but absurd state is a blow-up too (a 100 g robot never moves like this).
         let speed = (x[idx::VEL] * x[idx::VEL]

@@ -216,10 +216,11 @@ def report(
     markdown: str,
     out: Path | None,
     plot: Callable[[Path], None],
+    printed: str | None = None,
 ) -> int:
     """The end of a reporting command: with ``out``, write ``NAME.md``, ``NAME.json`` (``data``
     with the file list) and ``NAME.png`` (by ``plot``) there; then print ``data`` as JSON
-    (``--json``) or the markdown and the files written."""
+    (``--json``) or the markdown (``printed`` instead, if given) and the files written."""
     files: dict[str, str] = {}
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
@@ -232,7 +233,7 @@ def report(
     if args.json:
         print_json(data)
         return 0
-    print(markdown, end="")
+    print(markdown if printed is None else printed, end="")
     for key, path in files.items():
         print(f"wrote {key}: {path}")
     return 0

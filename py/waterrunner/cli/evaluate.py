@@ -2,21 +2,24 @@
 
 ::
 
-    waterrunner evaluate --policy RUN_DIR|MODEL.zip|GAIT@HZ [--vecnormalize PKL]
+    waterrunner evaluate --policy pretrained|RUN_DIR|MODEL.zip|GAIT@HZ [--vecnormalize PKL]
                          [--episodes 100] [--terrain ground|water|mixed] [--seed S]
                          [--max-steps N] [--gaits GAIT ...] [--freqs 1:12] [--best GAIT@HZ]
                          [--switch GROUND@HZ,WATER@HZ] [--env-kwarg KEY=JSON ...]
-                         [--threads K] [--out DIR] [--quiet] [--json]
+                         [--threads K] [--stability] [--summary] [--out DIR] [--quiet] [--json]
 
 The policy runs ``--episodes`` episodes on the held-out seeds (env i reset with ``--seed`` + i,
-default :data:`waterrunner.runs.EVAL_SEED`), with the env arguments of its run (a run folder's
-``config.yml``; ``--env-kwarg`` over them) and, by default, its training terrain and time
-limit. The best fixed gait and the surface-switching baseline run on the same seeds: searched
-over ``--gaits`` × ``--freqs`` (every gait at 1–12 Hz by default: on 2 cores a few minutes at
-100 episodes) unless ``--best`` and ``--switch`` give them. Prints the markdown report (the
-numbers of ``waterrunner baselines``, and the commanded frequency and phase offsets on ground
-and on water); ``--json``: everything as JSON; ``--out DIR`` also writes ``evaluation.md``,
-``evaluation.json`` and ``evaluation.png``. Definitions: :mod:`waterrunner.evaluation`.
+default :data:`waterrunner.runs.EVAL_SEED`), with the env arguments of its run's task (a run
+folder's ``config.yml`` without the training-only reward, randomisation and track ranges,
+:data:`waterrunner.runs.TRAINING_ONLY`; ``--env-kwarg`` over them) and, by default, its
+training terrain and time limit. The best fixed gait and the surface-switching baseline run on
+the same seeds: searched over ``--gaits`` × ``--freqs`` (every gait at 1–12 Hz by default: on 2
+cores a few minutes at 100 episodes) unless ``--best`` and ``--switch`` give them. Prints the
+markdown report (the numbers of ``waterrunner baselines``, the commanded frequency and phase
+offsets on ground and on water); ``--json``: everything as JSON; ``--out DIR`` also writes
+``evaluation.md``, ``evaluation.json`` and ``evaluation.png``. ``--stability`` adds the
+Floquet analysis of the gait on ground and on water (:mod:`waterrunner.gait_stability`).
+Definitions: :mod:`waterrunner.evaluation`.
 
 Stable-baselines3 is imported only to load a model; matplotlib only with ``--out``.
 """
@@ -91,9 +94,9 @@ def add_evaluate(sub: Any) -> None:
     p.add_argument(
         "--policy",
         required=True,
-        metavar="RUN_DIR|MODEL.zip|GAIT@HZ",
-        help="a run folder of `waterrunner train` (model + VecNormalize), an SB3 model file, "
-        "or a fixed gait such as trot@9",
+        metavar="SPEC",
+        help="pretrained (the policy shipped in the package), a run folder of `waterrunner "
+        "train` (model + VecNormalize), an SB3 model file, or a fixed gait such as trot@9",
     )
     p.add_argument(
         "--vecnormalize",
@@ -138,6 +141,17 @@ def add_evaluate(sub: Any) -> None:
     p.add_argument(
         "--threads", type=positive_int, metavar="K", help="threads of each batch (default: all)"
     )
+    p.add_argument(
+        "--summary",
+        action="store_true",
+        help="print a short summary table instead of the report (the files are the same)",
+    )
+    p.add_argument(
+        "--stability",
+        action="store_true",
+        help="also the Floquet stability of the policy's gait on ground and on water "
+        "(waterrunner stability --policy; about a minute)",
+    )
     add_report_options(p, "evaluation")
     p.set_defaults(handler=_cmd_evaluate)
 
@@ -168,9 +182,21 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
             progress=not args.quiet,
         )
 
+        data, markdown = result.to_dict(), result.markdown()
+        if args.stability:
+            from waterrunner.gait_stability import GAIT_TERRAINS, gait_floquet
+
+            gaits = [
+                gait_floquet(args.policy, t, env_kwargs=dict(args.env_kwarg)) for t in GAIT_TERRAINS
+            ]
+            data["stability"] = {g.terrain: g.summary() for g in gaits}
+            markdown += "\n## Floquet stability of the gait (waterrunner stability --policy)\n\n"
+            markdown += "\n".join(g.markdown() for g in gaits)
+
     def plot(path: Path) -> None:
         from waterrunner.evaluation import plot_comparison
 
         plot_comparison(result, path)
 
-    return report(args, "evaluation", result.to_dict(), result.markdown(), out, plot)
+    printed = result.summary(data.get("stability")) if args.summary else None
+    return report(args, "evaluation", data, markdown, out, plot, printed)
