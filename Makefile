@@ -21,12 +21,15 @@ $(VENV)/.installed: $(BIN)/activate pyproject.toml $(RUST_SOURCES)
 	$(BIN)/pip install -q --no-build-isolation -e '.[dev]'
 	@touch $@
 
-# The paper report, then the shipped policy: evaluated against the fixed-gait baselines on the
-# 100 held-out seeds with its Floquet stability, one mixed-terrain episode recorded, a summary.
+# The paper report, then the shipped policy: one mixed-terrain episode recorded, evaluated
+# against the fixed-gait baselines on the 100 held-out seeds with its Floquet stability, and a
+# summary table. The baselines are searched over trot and bound at 8-12 Hz, where the whole
+# grid's best gaits lie on these seeds (bound@10; switching bound@10 / trot@12): the whole grid
+# (drop --gaits and --freqs) takes ~6 min more on 2 cores and picks the same.
 demo: $(VENV)/.installed
 	$(BIN)/waterrunner paper --out $(OUT)
 	$(BIN)/waterrunner record --policy pretrained --terrain mixed --seed 1000000 --out $(OUT)/episode.rrd
-	$(BIN)/waterrunner evaluate --policy pretrained --stability --summary --quiet --out $(OUT)/pretrained
+	$(BIN)/waterrunner evaluate --policy pretrained --gaits trot bound --freqs 8:12 --stability --summary --quiet --out $(OUT)/pretrained
 
 test: lint test-rust test-python
 
@@ -47,10 +50,10 @@ test-slow: $(VENV)/.installed
 	$(PY) -m pytest -q -m slow
 
 # Gait learning with the default budget of training/hyperparams/ppo.yml (n_timesteps; about
-# 15 min on 2 cores): a run folder under runs/, the command that made the shipped `pretrained`
-# policy. Not part of `make test`.
-# More flags: make train TRAIN_ARGS="--seed 1 --env-kwarg terrain=water".
-TRAIN_ARGS ?=
+# 15 min on 2 cores): a run folder under runs/. Seed 1 made the shipped `pretrained` policy
+# (the best of seeds 0, 1, 2 on the validation seeds 2000000...; README, "Gait learning").
+# Not part of `make test`. Other flags: make train TRAIN_ARGS="--seed 2 --env-kwarg terrain=water".
+TRAIN_ARGS ?= --seed 1
 train: $(VENV)/.installed
 	$(BIN)/waterrunner train --algo ppo --out runs $(TRAIN_ARGS)
 

@@ -1,7 +1,7 @@
 """The README's screenshot of a recording in the real Rerun viewer: records ``make demo``'s
-episode, a 12 Hz trot from rest on the mixed track (2.2 s: across the ground and the beach,
-onto the water), opens it in ``rerun`` with the default blueprint set to show the
-last step, and has the viewer save a screenshot.
+episode, the shipped policy from rest on the first held-out mixed track (its first 3 s: across
+the ground and the beach, onto the water), opens it in ``rerun`` with the default blueprint set
+to show the last step, and has the viewer save a screenshot.
 
     DISPLAY=:99 .venv/bin/python benchmarks/rerun_screenshot.py [--out FILE.png]
 
@@ -32,13 +32,15 @@ HERE = Path(__file__).resolve().parent
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=Path, default=HERE / "figures" / "rerun_episode.png")
-    parser.add_argument("--steps", type=int, default=220, help="control steps of 0.01 s")
+    parser.add_argument("--policy", default="pretrained", help="as `waterrunner record` takes it")
+    parser.add_argument("--steps", type=int, default=60, help="control steps (0.05 s each)")
     args = parser.parse_args()
     if not os.environ.get("DISPLAY"):
         sys.exit("rerun_screenshot.py: no DISPLAY (start Xvfb, see the docstring)")
     with tempfile.TemporaryDirectory() as tmp:
         rrd = Path(tmp) / "episode.rrd"
-        argv = ["record", "--policy", "trot@12", "--terrain", "mixed", "--out", str(rrd)]
+        argv = ["record", "--policy", args.policy, "--terrain", "mixed", "--seed", "1000000"]
+        argv += ["--out", str(rrd)]
         if waterrunner([*argv, "--max-steps", str(args.steps)]) != 0:
             sys.exit("rerun_screenshot.py: recording failed")
         # The default blueprint, with the time cursor on the last step.

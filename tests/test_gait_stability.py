@@ -42,7 +42,8 @@ def test_a_fixed_pronk_on_ground_is_floquet_stable(pronk):
     assert c.classification == "stable_limit_cycle" and c.multipliers.size == 0
     assert c.sections.shape == (round(12 * 3), len(c.names)) or abs(c.sections.shape[0] - 36) <= 1
     assert np.allclose(np.diff(c.times), 1 / 3, atol=1e-6)
-    assert pronk.stable is False  # the closed loop gives no multipliers to hold against 1
+    # Nothing to fit in the loop: the verdict is the held command's.
+    assert pronk.stable and pronk.held_stable
 
 
 def test_a_feedback_loop_is_fitted_with_its_command():

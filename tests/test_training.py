@@ -28,11 +28,15 @@ from stable_baselines3 import PPO  # noqa: E402
 
 from waterrunner import _yaml, runs  # noqa: E402
 from waterrunner._json import jsonable  # noqa: E402
-from waterrunner.baselines import evaluate  # noqa: E402
+from waterrunner.baselines import (
+    SurfaceSwitching,  # noqa: E402
+    evaluate,  # noqa: E402
+)
 from waterrunner.cli import main  # noqa: E402
 from waterrunner.envs import WaterRunnerVectorEnv  # noqa: E402
 from waterrunner.errors import InvalidParameterError  # noqa: E402
-from waterrunner.evaluation import load_learned_policy  # noqa: E402
+from waterrunner.evaluation import LoadedPolicy, compare, load_learned_policy  # noqa: E402
+from waterrunner.viz.policies import FixedGait  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -292,6 +296,25 @@ def test_evaluating_a_gait_gives_the_baselines_numbers(capsys):
     assert abs(ground["offset_fr_mean"]) == pytest.approx(math.pi, abs=1e-5)
     assert ground["offset_hr_mean"] == pytest.approx(0.0, abs=1e-6)
     assert ground["offset_fr_resultant"] == pytest.approx(1.0)
+
+
+def test_the_report_measures_how_much_the_frequency_changes_per_step():
+    calls = []
+
+    def alternating(obs: np.ndarray) -> np.ndarray:
+        # 12 Hz and 6.5 Hz on alternate control steps: 5.5 Hz per step.
+        calls.append(None)
+        a = np.tile(np.array([1.0, 1.0, 1.0, 0.0], np.float32), (obs.shape[0], 1))
+        a[:, 0] = 1.0 if len(calls) % 2 else 0.0
+        return a
+
+    loaded = LoadedPolicy(spec="alternating", kind="model", policy=alternating)
+    switching = SurfaceSwitching(FixedGait.parse("trot@9"), FixedGait.parse("trot@12"))
+    c = compare(loaded, 2, "ground", best="trot@9", switching=switching, max_episode_steps=10)
+    ground = c.commands["ground"]
+    assert ground["freq_change_hz_mean"] == pytest.approx(5.5, abs=1e-5)
+    assert ground["freq_hz_mean"] == pytest.approx(9.25, abs=1e-5)
+    assert "5.50 Hz per step" in c.summary() and "| 5.50 |" in c.markdown()
 
 
 # --------------------------------------------------------------------------------------------

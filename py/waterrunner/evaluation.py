@@ -561,6 +561,7 @@ class Comparison:
                 )
         for terrain, g in (stability or {}).items():
             verdict = "Floquet-stable" if g["stable"] else "not shown Floquet-stable"
+            verdict += "" if g["held_stable"] else "; held without feedback it is not"
             maxima = ", ".join(
                 f"{label} {'–' if g[key]['max_abs'] is None else format(g[key]['max_abs'], '.2f')}"
                 for key, label in (

@@ -22,8 +22,11 @@ Floquet multipliers of the section-to-section map two ways:
   onsets, motor limits, the water's entry, seal and withdrawal switches). The closed loop runs
   at that step too (the largest dividing the control step), not at the training step.
 
-A gait is called Floquet-stable here when all three estimates give max|λ| < 1 and both
-classifications are a stable limit cycle.
+The gait is the closed loop: it is called Floquet-stable when the closed loop's least squares
+finds a settling loop with max|λ| < 1 (a loop that sits exactly on its orbit, as a fixed
+command does, has nothing to fit and counts by the held command's shooting). The held command
+says what the gait does without the policy's feedback: a learned gait may need it (on ground
+the shipped policy's settled command, held, tips the robot over).
 """
 
 from __future__ import annotations
@@ -105,14 +108,21 @@ class GaitStability:
 
     @property
     def stable(self) -> bool:
-        """Every estimate gives max|λ| < 1, and the closed loop and the shooting each find a
-        stable limit cycle."""
-        maxima = (self.closed_loop.max_abs, self.shooting.max_abs, self.lstsq.max_abs)
-        return (
-            all(math.isfinite(m) and m < 1.0 for m in maxima)
-            and self.closed_loop.classification == "stable_limit_cycle"
-            and self.shooting.classification == "stable_limit_cycle"
-        )
+        """The gait — the closed loop, policy included — is Floquet-stable: its least squares
+        finds a settling loop with max|λ| < 1; a loop that sits exactly on its orbit (a fixed
+        command: nothing to fit) counts by the held command's shooting."""
+        c = self.closed_loop
+        if c.classification != "stable_limit_cycle":
+            return False
+        if c.multipliers.size:
+            return bool(c.max_abs < 1.0)
+        return self.shooting.classification == "stable_limit_cycle" and self.shooting.max_abs < 1.0
+
+    @property
+    def held_stable(self) -> bool:
+        """The settled command held fixed, without the policy's feedback, is a stable period-T
+        orbit (shooting)."""
+        return self.shooting.classification == "stable_limit_cycle" and self.shooting.max_abs < 1.0
 
     def summary(self) -> dict[str, Any]:
         """The numbers of the report, JSON-ready."""
@@ -142,6 +152,7 @@ class GaitStability:
             "policy": self.policy,
             "terrain": self.terrain,
             "stable": self.stable,
+            "held_stable": self.held_stable,
             "command": {"freq_hz": self.freq_hz, "offsets": list(self.offsets)},
             "closed_loop": closed,
             "held_shooting": shooting,
@@ -185,6 +196,13 @@ class GaitStability:
             for n, v in zip(("FR", "HL", "HR"), self.offsets, strict=True)
         )
         verdict = "Floquet-stable" if self.stable else "not shown stable"
+        held = self.shooting.classification.replace("_", " ")
+        without = (
+            "stable without feedback"
+            if self.held_stable
+            else f"its settled command held without feedback: {held}"
+        )
+        verdict = f"{verdict} ({without})"
         lines = [
             f"### {self.terrain}: {verdict}",
             "",

@@ -12,7 +12,7 @@
 # (4000 env steps/s) and updates 1.9 s, 5.8 %.
 WaterRunner-v0:
   n_envs: 16
-  n_timesteps: 2000000
+  n_timesteps: 3000000
   policy: MlpPolicy
   n_steps: 256
   batch_size: 1024
@@ -34,11 +34,13 @@ WaterRunner-v0:
     norm_obs: true
     norm_reward: true
     clip_obs: 10.0
-  # The crossing reward and randomised tracks (README, "Gait learning"): no alive bonus (it paid
-  # for dawdling), a success bonus and a failure penalty, progress paid once per metre, a
-  # smoothness term, and energy at 0.1 per W (0.15 learned to fail early); tracks start on
-  # water one time in four, the beach slopes 5-20 deg, the pads' EI spans Fig. 13's range.
+  # The crossing reward and randomised tracks (README, "Gait learning"): a small alive bonus
+  # (without it and with the smoothness term at 4.0 the policy learned to fail early), a
+  # success bonus and a larger failure penalty, progress paid once per metre, the
+  # smoothness (action-rate) term that keeps the frequency steady, and energy at 0.1 per W
+  # (0.15 learned to fail early); tracks start on water one time in four, the beach slopes
+  # 5-20 deg, the pads' EI spans Fig. 13's range.
   env_kwargs:
-    reward: {"alive": 0.0, "success": 20.0, "failure": 20.0, "progress": 5.0, "action_rate": 4.0, "energy": 0.1}
+    reward: {"alive": 0.1, "success": 20.0, "failure": 50.0, "progress": 5.0, "action_rate": 2.5, "energy": 0.1}
     mixed_track: {"water_first": 0.25}
     randomization: {"ei": [7.65e-4, 1.81e-3], "shore_angle": [0.0873, 0.349]}

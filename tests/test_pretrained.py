@@ -1,0 +1,78 @@
+"""The policy shipped in the package (``--policy pretrained``): it is complete and small, says
+the command that made it, loads, and on ten held-out seeds crosses at least as often as the
+best fixed gait of the held-out grid (the 10 Hz bound) at a lower cost of transport — the
+README's result on 100 seeds (equal success, 18 % lower), in miniature; its gait analysis
+returns finite multipliers on ground and on water; it records at its control step.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+from waterrunner import runs  # noqa: E402
+from waterrunner.baselines import evaluate  # noqa: E402
+from waterrunner.evaluation import PRETRAINED_DIR, load_learned_policy  # noqa: E402
+from waterrunner.gait_stability import gait_floquet  # noqa: E402
+
+#: The best fixed gait on the held-out seeds (`waterrunner evaluate --policy pretrained`
+#: searches the whole grid; the README has the table).
+BEST_FIXED_GAIT = "bound@10"
+
+
+def test_the_shipped_run_folder_is_complete_and_small():
+    files = {p.name: p.stat().st_size for p in PRETRAINED_DIR.iterdir()}
+    assert set(files) >= {"model.zip", "vecnormalize.pkl", "config.yml", "command.txt"}
+    assert sum(files.values()) < 2 * 2**20, files
+    command = (PRETRAINED_DIR / "command.txt").read_text()
+    assert "train" in command.splitlines()[0]
+    config = runs.read_config(PRETRAINED_DIR / "config.yml")
+    assert config["algo"] == "ppo" and config["seed"] + config["num_envs"] <= runs.EVAL_SEED
+
+
+def test_the_shipped_policy_beats_the_best_fixed_gait_on_held_out_seeds():
+    loaded = load_learned_policy("pretrained")
+    assert loaded.kind == "run" and loaded.algo == "ppo"
+    kwargs = {k: v for k, v in loaded.env_kwargs.items() if k not in ("terrain",)}
+    kwargs.pop("max_episode_steps", None)
+    policy = evaluate(loaded.policy, 10, "mixed", runs.EVAL_SEED, env_kwargs=kwargs)
+    best = evaluate(BEST_FIXED_GAIT, 10, "mixed", runs.EVAL_SEED)
+    p, b = policy.summary(), best.summary()
+    assert policy.success_rate >= best.success_rate, (p, b)
+    assert p["cot"] < b["cot"], (p["cot"], b["cot"])
+
+
+@pytest.mark.parametrize("terrain", ["ground", "water"])
+def test_the_shipped_gait_has_finite_multipliers(terrain):
+    r = gait_floquet("pretrained", terrain, duration_s=15.0, settle_s=5.0)
+    assert r.closed_loop.multipliers.size and np.isfinite(r.closed_loop.max_abs)
+    assert np.isfinite(r.lstsq.max_abs) and r.lstsq.multipliers.size == 25
+    assert r.closed_loop.end is None and r.closed_loop.speed > 0.3
+    assert 1.0 <= r.freq_hz <= 12.0 and all(math.isfinite(o) for o in r.offsets)
+
+
+def test_the_shipped_policy_records_at_its_control_step(tmp_path, capsys):
+    pytest.importorskip("rerun")
+    import json
+
+    from waterrunner.cli import main
+
+    out = tmp_path / "ep.rrd"
+    argv = ["record", "--policy", "pretrained", "--out", str(out), "--max-steps", "5", "--json"]
+    assert main(argv) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["steps"] == 5 and summary["control_dt"] == 0.05 and out.stat().st_size > 0
+
+
+def test_a_missing_shipped_policy_is_named(tmp_path, monkeypatch):
+    from waterrunner import evaluation
+    from waterrunner.errors import InvalidParameterError
+
+    monkeypatch.setattr(evaluation, "PRETRAINED_DIR", tmp_path / "gone")
+    with pytest.raises(InvalidParameterError, match="no pretrained policy") as exc:
+        load_learned_policy("pretrained")
+    assert exc.value.name == "policy"
