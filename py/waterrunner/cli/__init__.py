@@ -10,17 +10,22 @@ Subcommands::
                       [--json]
     waterrunner min-freq [--ei EI] [--lo HZ] [--hi HZ] [--tol HZ] [--duration S]
                          [--param NAME=VALUE ...] [--json]
-    waterrunner stability ..., stability-map ...    (see waterrunner.cli.stability)
+    waterrunner stability ..., stability --policy SPEC --terrain ground|water, stability-map ...
+                                                    (see waterrunner.cli.stability)
     waterrunner paper ground|water|stability ..., paper --out DIR    (see waterrunner.cli.paper)
-    waterrunner record --policy GAIT@HZ|MODEL.zip [--terrain KIND] [--out FILE.rrd] [--spawn]
+    waterrunner record --policy SPEC [--terrain KIND] [--out FILE.rrd] [--spawn]
                        [--connect [URL]] [--max-steps N] ... (see waterrunner.cli.record)
     waterrunner baselines [--terrain ground|water|mixed|all] [--episodes N] [--seed S]
                           [--gaits GAIT ...] [--freqs 1:12] [--threads K] [--out DIR]
                           [--json] ... (see waterrunner.cli.baselines)
     waterrunner train [--algo ppo|sac] [--timesteps N] [--seed S] [--num-envs N] [--out runs/]
                       [--env-kwarg KEY=JSON ...] ... (see waterrunner.cli.train)
-    waterrunner evaluate --policy RUN_DIR|MODEL.zip|GAIT@HZ [--episodes 100] [--terrain KIND]
-                         [--seed S] [--json] [--out DIR] ... (see waterrunner.cli.evaluate)
+    waterrunner evaluate --policy SPEC [--episodes 100] [--terrain KIND] [--stability]
+                         [--summary] [--seed S] [--json] [--out DIR] ...
+                         (see waterrunner.cli.evaluate)
+
+A policy SPEC is ``pretrained`` (the policy shipped in the package), a run folder of ``waterrunner
+train``, an SB3 model ``.zip`` or a fixed gait ``GAIT@HZ`` (e.g. ``trot@9``).
 
 One module per group of commands (:mod:`~waterrunner.cli.params`,
 :mod:`~waterrunner.cli.simulate`, :mod:`~waterrunner.cli.stability`,
