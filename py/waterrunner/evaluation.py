@@ -415,14 +415,16 @@ def _recorded_stats(rec: _Recorder, steps: np.ndarray) -> dict[str, dict[str, An
 
 @dataclass
 class Trace:
-    """One episode: the COM x (m) when each action was chosen, the commanded frequency (Hz),
-    the track's ``(surface, start_m, end_m)`` segments and how it ended."""
+    """One episode: the COM x (m) when each action was chosen, the commanded frequency (Hz) and
+    phase offsets of FR, HL, HR (rad, rows), the track's ``(surface, start_m, end_m)`` segments
+    and how it ended."""
 
     seed: int
     x: np.ndarray
     freq_hz: np.ndarray
     track: list[tuple[str, float, float]]
     outcome: str
+    offsets: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
 
 
 def _trace(
@@ -453,12 +455,15 @@ def _trace(
         active = np.ones(episodes, dtype=np.bool_)
         xs: list[list[float]] = [[] for _ in range(episodes)]
         fs: list[list[float]] = [[] for _ in range(episodes)]
+        offs: list[list[np.ndarray]] = [[] for _ in range(episodes)]
         for _ in range(max_episode_steps):
             action = np.asarray(policy(obs), dtype=np.float32)
             freq = _freq_hz(action[:, 0])
+            offset = math.pi * np.clip(action[:, 1:], -1.0, 1.0).astype(np.float64)
             for i in np.flatnonzero(active):
                 xs[i].append(float(x[i]))
                 fs[i].append(float(freq[i]))
+                offs[i].append(offset[i])
             obs, _, terminated, truncated, info = env.step(action)
             x = np.where(active, start + info["distance"], x)
             active &= ~(terminated | truncated)
@@ -467,7 +472,14 @@ def _trace(
     finally:
         env.close()
     return [
-        Trace(seed + i, np.array(xs[i]), np.array(fs[i]), list(tracks[i]), outcomes[i])
+        Trace(
+            seed + i,
+            np.array(xs[i]),
+            np.array(fs[i]),
+            list(tracks[i]),
+            outcomes[i],
+            np.array(offs[i]).reshape(-1, 3),
+        )
         for i in range(episodes)
     ]
 
@@ -806,8 +818,9 @@ _COLOURS = {"ground": "#d9c7a3", "water": "#a9cbe8"}
 def plot_comparison(c: Comparison, path: str | Path) -> Path:
     """The figure: for the first traced episodes, the commanded frequency against the COM x
     over the track (ground and water shaded), the policy's and the switching baseline's, with
-    the best fixed gait's constant frequency; below, the success rate and the cost of
-    transport of the three. Returns the path (PNG)."""
+    the best fixed gait's constant frequency, and a learned policy's phase offsets (right
+    axis); below, the success rate and the cost of transport of the three. Returns the path
+    (PNG)."""
     from matplotlib.figure import Figure
     from matplotlib.patches import Patch
 
@@ -820,6 +833,11 @@ def plot_comparison(c: Comparison, path: str | Path) -> Path:
     grid_spec = fig.add_gridspec(rows + 1, 2, height_ratios=[1.0] * rows + [1.5])
     lo, hi = _core.FREQ_MIN_HZ, _core.FREQ_MAX_HZ
     short = str(c.policy.gait) if c.policy.gait is not None else f"policy ({c.policy.algo})"
+    # The title first: constrained layout then stacks the legend below it.
+    fig.suptitle(
+        f"{c.policy.label} on {_terrain_name(c.terrain)}: {c.episodes} episodes, seeds {c.seed}+",
+        fontsize=11,
+    )
     for k, trace in enumerate(traces):
         ax = fig.add_subplot(grid_spec[k, :])
         right = max([s[2] for s in trace.track if math.isfinite(s[2])] + [float(trace.x.max())])
@@ -834,23 +852,32 @@ def plot_comparison(c: Comparison, path: str | Path) -> Path:
         ax.set_ylim(lo - 0.5, hi + 0.5)
         ax.set_xlim(min(0.0, float(trace.x.min())), right + 0.1)
         ax.set_ylabel("commanded Hz")
+        if c.policy.gait is None and len(trace.offsets):
+            # The learned policy's phase offsets, in turns of π, on their own axis.
+            off_ax = ax.twinx()
+            for j, (name, colour) in enumerate(zip(OFFSETS, ("C1", "C0", "C2"), strict=True)):
+                off_ax.plot(
+                    trace.x, trace.offsets[:, j] / math.pi, color=colour, lw=0.8, alpha=0.8,
+                    label=f"offset {name.upper()} / π",
+                )  # fmt: skip
+            off_ax.set_ylim(-1.6, 1.1)
+            off_ax.set_yticks([-1, 0, 1])
+            off_ax.set_ylabel("offset / π", fontsize=8)
         ax.set_title(f"seed {trace.seed}: {trace.outcome}", fontsize=9, loc="left")
         if k == 0:
             handles, labels = ax.get_legend_handles_labels()
+            if c.policy.gait is None and len(trace.offsets):
+                more = off_ax.get_legend_handles_labels()
+                handles, labels = handles + more[0], labels + more[1]
             handles += [Patch(color=_COLOURS[s], alpha=0.6) for s in SURFACES]
             labels += list(SURFACES)
-            ax.legend(
-                handles,
-                labels,
-                fontsize=7.5,
-                ncols=5,
-                loc="lower right",
-                bbox_to_anchor=(1.0, 1.0),
-                frameon=False,
+            # Below the panels, clear of the title, every panel's title and the data.
+            fig.legend(
+                handles, labels, fontsize=7.5, ncols=8, loc="outside lower center", frameon=False
             )
         if k == len(traces) - 1:
             ax.set_xlabel("COM x (m)")
-    names = [short, f"best gait {c.best}", f"switching {c.switching.ground}/{c.switching.water}"]
+    names = [short, f"best gait\n{c.best}", f"switching\n{c.switching.ground}/{c.switching.water}"]
     keys = ("policy", "best_gait", "switching")
     colours = ["C3", "0.6", "0.35"]
     panels = [
@@ -868,9 +895,5 @@ def plot_comparison(c: Comparison, path: str | Path) -> Path:
         ax.set_ylabel(ylabel)
         ax.margins(y=0.15)
     panels[0][0].set_ylim(0, 110)
-    fig.suptitle(
-        f"{c.policy.label} on {_terrain_name(c.terrain)}: {c.episodes} episodes, seeds {c.seed}+",
-        fontsize=11,
-    )
     save_figure(fig, path)
     return path
