@@ -40,7 +40,7 @@ def test_a_fixed_pronk_on_ground_is_floquet_stable(pronk):
     # The closed loop of a fixed command sits on its orbit: settled, nothing to fit.
     c = pronk.closed_loop
     assert c.classification == "stable_limit_cycle" and c.multipliers.size == 0
-    assert c.sections.shape == (round(12 * 3), len(c.names)) or abs(c.sections.shape[0] - 36) <= 1
+    assert abs(c.sections.shape[0] - 36) <= 1 and c.sections.shape[1] == len(c.names)
     assert np.allclose(np.diff(c.times), 1 / 3, atol=1e-6)
     # Nothing to fit in the loop: the verdict is the held command's.
     assert pronk.stable and pronk.held_stable

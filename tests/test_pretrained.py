@@ -37,8 +37,7 @@ def test_the_shipped_run_folder_is_complete_and_small():
 def test_the_shipped_policy_beats_the_best_fixed_gait_on_held_out_seeds():
     loaded = load_learned_policy("pretrained")
     assert loaded.kind == "run" and loaded.algo == "ppo"
-    kwargs = {k: v for k, v in loaded.env_kwargs.items() if k not in ("terrain",)}
-    kwargs.pop("max_episode_steps", None)
+    kwargs = runs.episode_kwargs(loaded.env_kwargs)
     policy = evaluate(loaded.policy, 10, "mixed", runs.EVAL_SEED, env_kwargs=kwargs)
     best = evaluate(BEST_FIXED_GAIT, 10, "mixed", runs.EVAL_SEED)
     p, b = policy.summary(), best.summary()

@@ -287,8 +287,8 @@ pub fn floquet_gait<'py>(
     dt_s: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     use env_core::analysis::gait::{
-        closed_loop_sections, fit_closed_loop, gait_options, settled_command, GaitPoincare, GAIT_DIM,
-        LOOP_NAMES,
+        closed_loop_sections, fit_closed_loop, gait_options, loop_names, settled_command, GaitPoincare,
+        GAIT_DIM,
     };
     use env_core::env::ACTION_DIM;
     let c = crate::config::from_dict(config)?;
@@ -361,8 +361,9 @@ pub fn floquet_gait<'py>(
     let (run, fit, command, shooting, lstsq, dt, spp) = result.py_err()?;
     let d = PyDict::new(py);
     let closed = PyDict::new(py);
-    let width = LOOP_NAMES.len();
-    closed.set_item("names", LOOP_NAMES.to_vec())?;
+    let names = loop_names();
+    let width = names.len();
+    closed.set_item("names", names)?;
     closed.set_item("sections", rows(py, &run.sections, width))?;
     closed.set_item("times", run.times.clone().into_pyarray(py))?;
     let commands: Vec<Vec<f64>> =

@@ -557,9 +557,10 @@ class Comparison:
             name = {"policy": self.policy.label, "best_gait": f"best fixed gait {r.policy}"}.get(
                 key, r.policy
             )
+            numbers = r.summary()
             lines.append(
-                f"{name[:44]:44} {100 * r.success_rate:7.0f}% {r.summary()['cot']:6.2f} "
-                f"{r.summary()['speed_mean']:6.2f} m/s"
+                f"{name[:44]:44} {100 * r.success_rate:7.0f}% {numbers['cot']:6.2f} "
+                f"{numbers['speed_mean']:6.2f} m/s"
             )
         for name in SURFACES:
             c = self.commands.get(name, {})
@@ -688,12 +689,6 @@ def _hz_of(p: LoadedPolicy) -> str:
     return f"{p.gait.freq_hz:g}" if p.gait is not None else "learned"
 
 
-def _eval_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
-    """The env arguments :func:`~waterrunner.baselines.evaluate` takes in ``env_kwargs``
-    (it sets the terrain and the time limit itself)."""
-    return {k: v for k, v in env_kwargs.items() if k not in ("terrain", "max_episode_steps")}
-
-
 def compare(
     loaded: LoadedPolicy,
     episodes: int = 100,
@@ -720,7 +715,7 @@ def compare(
         progress: A progress bar for the grid on stderr.
         trace_episodes: Episodes traced along the track for :func:`plot_comparison`.
     """
-    kwargs = _eval_kwargs(loaded.env_kwargs)
+    kwargs = runs.episode_kwargs(loaded.env_kwargs)
     if terrain is None:
         terrain = loaded.env_kwargs.get("terrain", "mixed")
     if max_episode_steps is None:

@@ -35,22 +35,24 @@ import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from waterrunner import _core
 from waterrunner._validate import number as _number
+from waterrunner.baselines import G, robot_mass
 from waterrunner.envs._common import config_dict
 from waterrunner.errors import InvalidParameterError
 from waterrunner.stability import FLOQUET_DEFAULT_DT, FloquetResult, result_of
+
+if TYPE_CHECKING:
+    from waterrunner.evaluation import LoadedPolicy
 
 __all__ = ["GAIT_TERRAINS", "ClosedLoopFit", "GaitStability", "gait_floquet"]
 
 #: The surfaces a gait is analysed on.
 GAIT_TERRAINS = ("ground", "water")
-#: Gravity used by the cost of transport (m/s²).
-G = 9.81
 
 Policy = Callable[[np.ndarray], np.ndarray]
 
@@ -228,10 +230,14 @@ def _fmt(v: float | None, spec: str = ".3f") -> str:
 
 def _resolve(policy: object, env_kwargs: Mapping[str, Any] | None) -> tuple[Policy, str, dict]:
     """A policy callable, its label and the env arguments it runs with."""
-    if isinstance(policy, (str, Path)):
-        from waterrunner.evaluation import load_learned_policy
+    from waterrunner.evaluation import LoadedPolicy, load_learned_policy
 
-        loaded = load_learned_policy(policy, env_kwargs=env_kwargs)
+    if isinstance(policy, (str, Path, LoadedPolicy)):
+        loaded = (
+            policy
+            if isinstance(policy, LoadedPolicy)
+            else load_learned_policy(policy, env_kwargs=env_kwargs)
+        )
         kwargs = dict(loaded.env_kwargs)
         if loaded.gait is not None:
             kwargs.setdefault("initial_freq_hz", loaded.gait.freq_hz)
@@ -245,7 +251,7 @@ def _resolve(policy: object, env_kwargs: Mapping[str, Any] | None) -> tuple[Poli
 
 
 def gait_floquet(
-    policy: str | Path | Policy,
+    policy: str | Path | LoadedPolicy | Policy,
     terrain: str = "ground",
     *,
     seed: int | None = None,
@@ -257,8 +263,10 @@ def gait_floquet(
     """The Floquet analysis of ``policy``'s gait on ``terrain`` (see the module docs).
 
     Args:
-        policy: A run folder, an SB3 model file, ``"GAIT@HZ"`` (as ``waterrunner evaluate``
-            takes them) or a batch policy ``(N, 47) → (N, 4)``.
+        policy: ``"pretrained"``, a run folder, an SB3 model file, ``"GAIT@HZ"`` (as
+            ``waterrunner evaluate`` takes them), one already loaded
+            (:class:`~waterrunner.evaluation.LoadedPolicy`, with its env arguments) or a batch
+            policy ``(N, 47) → (N, 4)``.
         terrain: ``"ground"`` or ``"water"`` (endless).
         seed: The episode's seed (None: the first held-out evaluation seed).
         duration_s: Length of the closed-loop run (s).
@@ -270,7 +278,7 @@ def gait_floquet(
     Raises:
         InvalidParameterError: (a ``ValueError``) naming the bad argument.
     """
-    from waterrunner.runs import EVAL_SEED
+    from waterrunner.runs import EVAL_SEED, episode_kwargs
 
     if terrain not in GAIT_TERRAINS:
         raise InvalidParameterError(
@@ -287,9 +295,8 @@ def gait_floquet(
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
         raise InvalidParameterError(f"seed must be an int in [0, 2**64), got {seed!r}", "seed")
     act, label, kwargs = _resolve(policy, env_kwargs)
-    for key in ("terrain", "max_episode_steps", "randomization"):
-        kwargs.pop(key, None)
-    config = config_dict("gait_floquet", kwargs)
+    # The task's arguments only (no randomisation: the analysis runs the configured robot).
+    config = config_dict("gait_floquet", episode_kwargs(kwargs))
     config["terrain"] = terrain
     control_dt = float(config.get("control_dt", _core.default_env_config()["control_dt"]))
     steps = max(1, round(duration_s / control_dt))
@@ -303,8 +310,7 @@ def gait_floquet(
 
     raw = _core.floquet_gait(config, int(seed), single, steps, settle_s, dt)
     closed = raw["closed_loop"]
-    params = _core.default_params() | dict(config.get("params") or {})
-    mass = float(params["robot_mass"]) + 4.0 * float(params["gamma"]) * float(params["pad_mass"])
+    mass = robot_mass(_core.default_params() | dict(config.get("params") or {}))
     distance = float(closed["distance"])
     fit = ClosedLoopFit(
         classification=closed["classification"],

@@ -48,7 +48,9 @@ from waterrunner.errors import InvalidParameterError
 __all__ = [
     "ALGOS",
     "EVAL_SEED",
+    "EPISODE_KEYS",
     "TRAINING_ONLY",
+    "episode_kwargs",
     "task_kwargs",
     "PROGRESS_COLUMNS",
     "RUN_FILES",
@@ -76,6 +78,8 @@ EVAL_SEED = 10**6
 #: training and by ``waterrunner evaluate``, ``record`` and ``stability``) leaves them out, so a
 #: policy and the baselines always run the same default task.
 TRAINING_ONLY = ("reward", "randomization", "mixed_track")
+#: Env arguments each evaluation sets itself: the track and the time limit.
+EPISODE_KEYS = ("terrain", "max_episode_steps")
 #: The files of a finished run folder.
 RUN_FILES = (
     "config.yml",
@@ -449,3 +453,9 @@ def missing_files(run_dir: str | Path, names: Sequence[str] = RUN_FILES) -> list
 def task_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
     """A run's env arguments without the :data:`TRAINING_ONLY` ones: the task it is judged on."""
     return {k: v for k, v in env_kwargs.items() if k not in TRAINING_ONLY}
+
+
+def episode_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """:func:`task_kwargs` without the track and the time limit: what an evaluation that sets
+    those itself (during training, ``evaluate``, ``record``, ``stability``) passes on."""
+    return {k: v for k, v in task_kwargs(env_kwargs).items() if k not in EPISODE_KEYS}

@@ -437,11 +437,7 @@ def train(cfg: TrainConfig, command: str | None = None) -> Path:
         eval_freq=cfg.eval_freq,
         eval_episodes=cfg.eval_episodes,
         eval_terrain=config["eval"]["terrain"],
-        eval_env_kwargs={
-            k: v
-            for k, v in runs.task_kwargs(env_kwargs).items()
-            if k not in ("terrain", "max_episode_steps")
-        },
+        eval_env_kwargs=runs.episode_kwargs(env_kwargs),
         eval_max_steps=env_kwargs.get("max_episode_steps"),
         checkpoint_freq=cfg.checkpoint_freq,
         num_threads=cfg.num_threads,

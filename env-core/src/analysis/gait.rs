@@ -16,7 +16,7 @@
 //! pad deflections θ_t and rates; each crank's tracking error wrap(ψ_i − Θ − Δφ_i) and speed ψ̇_i.
 //! Left out: x, y and yaw, on which no force depends on a uniform surface (each would add a
 //! multiplier of exactly 1 to every gait), and the energy accumulators (outputs, not state).
-//! A closed-loop section appends the command held at the crossing ([`LOOP_NAMES`]): with a
+//! A closed-loop section appends the command held at the crossing ([`loop_names`]): with a
 //! memoryless policy, the held command is the rest of the loop's state.
 //!
 //! **Water's hidden state.** Each pad's cavity (dry, open since t, sealed; docs/model.md §9.3) is
@@ -90,38 +90,13 @@ pub const GAIT_SCALE: [Real; GAIT_DIM] = [
 /// Length of a closed-loop section: the closed state and the held command.
 pub const LOOP_DIM: usize = GAIT_DIM + ACTION_DIM;
 
-/// Names of a closed-loop section: [`GAIT_NAMES`], then the held command (Hz, rad).
-pub const LOOP_NAMES: [&str; LOOP_DIM] = [
-    "z",
-    "roll",
-    "pitch",
-    "vx",
-    "vy",
-    "vz",
-    "wx",
-    "wy",
-    "wz",
-    "theta_fl",
-    "theta_fr",
-    "theta_hl",
-    "theta_hr",
-    "dtheta_fl",
-    "dtheta_fr",
-    "dtheta_hl",
-    "dtheta_hr",
-    "crank_err_fl",
-    "crank_err_fr",
-    "crank_err_hl",
-    "crank_err_hr",
-    "dpsi_fl",
-    "dpsi_fr",
-    "dpsi_hl",
-    "dpsi_hr",
-    "cmd_freq",
-    "cmd_offset_fr",
-    "cmd_offset_hl",
-    "cmd_offset_hr",
-];
+/// Names of the held command's entries in a closed-loop section (Hz, rad).
+pub const COMMAND_NAMES: [&str; ACTION_DIM] = ["cmd_freq", "cmd_offset_fr", "cmd_offset_hl", "cmd_offset_hr"];
+
+/// Names of a closed-loop section: [`GAIT_NAMES`], then [`COMMAND_NAMES`].
+pub fn loop_names() -> Vec<&'static str> {
+    GAIT_NAMES.iter().chain(&COMMAND_NAMES).copied().collect()
+}
 
 /// Scale of a closed-loop section: [`GAIT_SCALE`], then 1 Hz and 0.1 rad for the command.
 pub fn loop_scale() -> Vec<Real> {
@@ -363,7 +338,7 @@ pub fn gait_options(method: Method) -> FloquetOptions {
 /// Sections of one closed-loop episode (see [`closed_loop_sections`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ClosedLoopRun {
-    /// Sections in [`LOOP_NAMES`] coordinates, in time order.
+    /// Sections in [`loop_names`] coordinates, in time order.
     pub sections: Vec<Vec<Real>>,
     /// Time of each section (s from the reset).
     pub times: Vec<Real>,
@@ -447,7 +422,7 @@ pub struct ClosedLoopFit {
     pub multipliers: Vec<Complex<Real>>,
     /// max|λ|.
     pub max_abs: Real,
-    /// The fitted fixed point, in [`LOOP_NAMES`] coordinates.
+    /// The fitted fixed point, in [`loop_names`] coordinates.
     pub fixed_point: Vec<Real>,
     /// The fitted Jacobian.
     pub jacobian: DMatrix<Real>,

@@ -187,7 +187,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
             from waterrunner.gait_stability import GAIT_TERRAINS, gait_floquet
 
             gaits = [
-                gait_floquet(args.policy, t, env_kwargs=dict(args.env_kwarg)) for t in GAIT_TERRAINS
+                gait_floquet(loaded, t)
+                for t in GAIT_TERRAINS  # loaded once, with --env-kwarg
             ]
             data["stability"] = {g.terrain: g.summary() for g in gaits}
             markdown += "\n## Floquet stability of the gait (waterrunner stability --policy)\n\n"

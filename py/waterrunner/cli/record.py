@@ -117,12 +117,11 @@ def _cmd_record(args: argparse.Namespace) -> int:
     params = dict(args.param or [])
     with api_errors(args, _FLAGS, params):
         from waterrunner.evaluation import load_learned_policy
+        from waterrunner.runs import episode_kwargs
 
         loaded = load_learned_policy(args.policy)
         policy, gait = loaded.policy, loaded.gait
-        config: dict[str, Any] = {
-            k: v for k, v in loaded.env_kwargs.items() if k not in ("terrain", "max_episode_steps")
-        }
+        config: dict[str, Any] = episode_kwargs(loaded.env_kwargs)
         config |= {"terrain": args.terrain, "params": {**config.get("params", {}), **params}}
         if gait is not None:
             config["initial_freq_hz"] = gait.freq_hz
