@@ -5,6 +5,8 @@ once (by the core, with Gymnasium's ``TimeLimit`` rule)."""
 from __future__ import annotations
 
 import inspect
+import math
+import re
 
 import gymnasium as gym
 import numpy as np
@@ -47,7 +49,7 @@ def test_the_schema_covers_every_default_with_units_rules_and_docs():
     for key, value in flat.items():
         assert rows[key]["default"] == value, key
         assert rows[key]["doc"], key
-    assert rows["control_dt"]["unit"] == "s" and "> 0" in rows["control_dt"]["rule"]
+    assert rows["control_dt"]["unit"] == "s" and rows["control_dt"]["rule"] == "must be in (0, 1]"
     assert rows["reward.energy"]["unit"] == "1/W" and rows["reward.energy"]["kind"] == "float"
     assert rows["options.tail"]["kind"] == "bool"
     assert rows["randomization.ei"]["kind"] == "(low, high) | None"
@@ -81,6 +83,53 @@ def test_errors_carry_the_field_name_as_data(kwargs, name):
         WaterRunnerEnv(**kwargs)
     assert err.value.name == name, str(err.value)
     assert name in str(err.value)
+
+
+def _bounded_rows() -> dict[str, str]:
+    """Each schema row whose rule has an upper bound, and that bound as the rule writes it."""
+    rule = re.compile(r"must be in [\[(]0, (.+)\]")
+    matches = {r["key"]: rule.fullmatch(r["rule"]) for r in _core.config_schema()}
+    return {key: m.group(1) for key, m in matches.items() if m}
+
+
+def _bound_value(text: str) -> float:
+    """A bound as the rules write it: π, π/2, a number or ``params.NAME`` (at its default)."""
+    if text.startswith("params."):
+        return waterrunner.default_params()[text.removeprefix("params.")]
+    return {"π": math.pi, "π/2": math.pi / 2}.get(text) or float(text)
+
+
+def test_every_field_with_a_physical_bound_has_one_and_the_rest_are_listed():
+    bounded = set(_bounded_rows())
+    top = {"control_dt", "dt", "initial_freq_hz", "start_speed", "reset_clearance"}
+    defaults = waterrunner.default_env_config()
+    groups = {f"{g}.{k}" for g in ("reward", "termination", "reset_noise") for k in defaults[g]}
+    expected = top | groups | {"mixed_track.water_first"}
+    assert bounded == expected, bounded ^ expected
+    # What has no upper bound: segment lengths (a longer track), the randomised ranges (each end
+    # is checked by its parameter's own rule), the switches and the parameters' own table.
+    unbounded = {r["key"] for r in _core.config_schema()} - bounded
+    assert all(
+        k.startswith(("mixed_track.", "randomization.", "options.", "params.")) for k in unbounded
+    ), unbounded
+
+
+def _config_with(key: str, value: float) -> dict:
+    group, _, name = key.rpartition(".")
+    return {group: {name: value}} if group else {key: value}
+
+
+@pytest.mark.parametrize("key", sorted(_bounded_rows()))
+def test_a_value_over_its_bound_is_refused_naming_the_field_and_the_bound(key):
+    text = _bounded_rows()[key]
+    bound = _bound_value(text)
+    extra = {"dt": 1e-3} if key == "control_dt" else {}  # 1 s: a whole number of physics steps
+    WaterRunnerEnv(**_config_with(key, bound), **extra)  # the bound itself is fine
+    for over in (bound * (1 + 1e-9), bound * 1e6):
+        with pytest.raises(InvalidParameterError) as err:
+            WaterRunnerEnv(**_config_with(key, over), **extra)
+        assert err.value.name == key and key in str(err.value)
+        assert text in str(err.value), str(err.value)
 
 
 def test_bad_actions_are_checked_once_in_the_core_and_name_actions():
@@ -123,7 +172,7 @@ def test_waterrunner_params_prints_the_tables_rows(capsys):
     assert main(["params", "--env"]) == 0
     out = capsys.readouterr().out
     line = next(x for x in out.splitlines() if x.startswith("reward.energy "))
-    assert "0.05" in line and "1/W" in line and ">= 0" in line and "electrical power" in line
+    assert "0.05" in line and "1/W" in line and "[0, 1e6]" in line and "electrical power" in line
     assert main(["params"]) == 0
     out = capsys.readouterr().out
     line = next(x for x in out.splitlines() if x.startswith("ei "))

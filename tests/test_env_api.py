@@ -78,7 +78,8 @@ def test_spaces_dtypes_and_shapes():
     assert envs.action_space == gym.spaces.Box(-1, 1, (3, 4), np.float32)
     obs, _ = envs.reset(seed=0)
     obs2, rewards, terminated, truncated, _ = envs.step(envs.action_space.sample())
-    assert obs2.dtype == np.float32 and rewards.dtype == np.float32 and rewards.flags.writeable
+    # Rewards as SyncVectorEnv batches the single env's Python floats.
+    assert obs2.dtype == np.float32 and rewards.dtype == np.float64 and rewards.flags.writeable
     assert terminated.dtype == np.bool_ and truncated.dtype == np.bool_
     assert not np.shares_memory(obs, obs2)
     envs.close()
@@ -284,6 +285,20 @@ def test_pickle_recreates_the_env_and_deepcopy_copies_its_state():
     twin_envs = copy.deepcopy(envs)
     actions = np.zeros((2, 4), np.float32)
     np.testing.assert_array_equal(envs.step(actions)[0], twin_envs.step(actions)[0])
+
+
+def test_step_before_reset_needs_a_reset_also_without_gym_make():
+    # gym.make's OrderEnforcing wrapper checks it too; the env itself must, for direct use.
+    env = WaterRunnerEnv(**FAST)
+    with pytest.raises(gym.error.ResetNeeded):
+        env.step(np.zeros(4, np.float32))
+    env.reset(seed=0)
+    env.step(np.zeros(4, np.float32))
+    with pytest.raises(gym.error.ResetNeeded):  # an unpickled env is a fresh one
+        pickle.loads(pickle.dumps(env)).step(np.zeros(4, np.float32))
+    env.close()
+    with pytest.raises(gym.error.ClosedEnvironmentError):
+        env.step(np.zeros(4, np.float32))
 
 
 def test_close_twice_and_use_after_close():

@@ -132,6 +132,14 @@ BAD_KWARGS = [
     ({"params": {"shore_angle": 2.0}}, "shore_angle"),
     ({"params": {"body_density": 0.0}}, "body_density"),
     ({"start_speed": -1.0}, "start_speed"),
+    ({"start_speed": 6.0}, "start_speed"),
+    ({"reset_clearance": 1e6}, "reset_clearance"),
+    ({"control_dt": 2.0, "dt": 1e-3}, "control_dt"),
+    ({"dt": 5e-3, "control_dt": 0.05}, "dt"),
+    ({"reward": {"success": 1e7}}, "reward.success"),
+    ({"reset_noise": {"crank_phase": 4.0}}, "reset_noise.crank_phase"),
+    ({"reset_noise": {"velocity": 10.0}}, "reset_noise.velocity"),
+    ({"reset_noise": {"height": 1.0}}, "reset_noise.height"),
     ({"reset_noise": {"crank_jitter": -0.1}}, "reset_noise.crank_jitter"),
 ]
 
@@ -159,12 +167,14 @@ def test_bad_vector_kwargs_raise_naming_the_kwarg(kwargs, name):
         WaterRunnerVectorEnv(**{"num_envs": 2, **kwargs})
 
 
-def test_render_mode_must_be_none():
+def test_render_mode_must_be_none_or_rgb_array():
     # (gym.make warns about an unlisted render mode before constructing: use the classes.)
-    with pytest.raises(InvalidParameterError, match="render_mode"):
-        WaterRunnerEnv(render_mode="human")
-    with pytest.raises(InvalidParameterError, match="render_mode"):
-        WaterRunnerVectorEnv(2, render_mode="rgb_array")
+    for mode in ("human", "rgb_array_list", ""):
+        with pytest.raises(InvalidParameterError, match="render_mode"):
+            WaterRunnerEnv(render_mode=mode)
+        with pytest.raises(InvalidParameterError, match="render_mode"):
+            WaterRunnerVectorEnv(2, render_mode=mode)
+    assert WaterRunnerVectorEnv(2, render_mode="rgb_array").render_mode == "rgb_array"
 
 
 def test_unknown_kwargs_raise_type_error_naming_them():

@@ -1,20 +1,26 @@
 """The native vector env against Gymnasium's own semantics: bit for bit the same as N single
 envs (by hand and through Gymnasium's ``SyncVectorEnv``, for both autoreset modes, with resets
-and truncations), seeding, thread-count independence, the autoreset sequences of Gymnasium's
-``tests/vector/test_autoreset_mode.py``, vector wrappers, and the GIL released while stepping."""
+and truncations), and the same data as ``SyncVectorEnv`` by Gymnasium's own
+``data_equivalence`` (dtypes included), ``np_random_seed``, seeds as arrays, ``reset_mask``
+errors, rendered frames and pickling; seeding, thread-count independence, the autoreset
+sequences of Gymnasium's ``tests/vector/test_autoreset_mode.py``, vector wrappers, and the GIL
+released while stepping."""
 
 from __future__ import annotations
 
+import pickle
 import threading
 import time
 
 import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.vector import AutoresetMode
+from gymnasium.utils import seeding
+from gymnasium.utils.env_checker import data_equivalence
+from gymnasium.vector import AutoresetMode, SyncVectorEnv
 from gymnasium.wrappers.vector import NormalizeReward, RecordEpisodeStatistics
 
-from waterrunner import _core
+from waterrunner import InvalidParameterError, _core
 from waterrunner.envs import WaterRunnerVectorEnv
 from waterrunner.envs._common import INFO_KEYS
 
@@ -113,6 +119,162 @@ def test_vector_equals_gymnasiums_sync_vector_env(mode):
     )
     for a in actions(2, 20):
         assert_same(ours.step(a), sync.step(a))
+
+
+def sync_of(n: int, mode: AutoresetMode = AutoresetMode.NEXT_STEP, **kwargs) -> SyncVectorEnv:
+    """Gymnasium's ``SyncVectorEnv`` of ``n`` single envs made by ``gym.make``."""
+    return SyncVectorEnv([lambda: gym.make("WaterRunner-v0", **kwargs)] * n, autoreset_mode=mode)
+
+
+def same(ours, theirs) -> bool:
+    """Gymnasium's own comparison, exact: types, dtypes, shapes, keys and values."""
+    return data_equivalence(ours, theirs, exact=True)
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+def test_data_equivalence_with_sync_vector_env_through_autoresets(mode):
+    common = {"max_episode_steps": MAX_STEPS, **KWARGS}
+    ours = gym.make_vec("WaterRunner-v0", num_envs=N, autoreset_mode=mode, **common)
+    sync = sync_of(N, mode, **common)
+    assert ours.metadata == sync.metadata
+    assert same(ours.reset(seed=11), sync.reset(seed=11))
+    ends = 0
+    for t, a in enumerate(actions(8, 60)):
+        out, ref = ours.step(a), sync.step(a)
+        assert same(out, ref), t
+        ends += int((out[2] | out[3]).sum())
+        if mode is AutoresetMode.SAME_STEP and (out[2] | out[3]).any():
+            assert "final_info" in out[4] and same(out[4]["final_obs"], ref[4]["final_obs"])
+    assert ends > 10, "episodes ended (and were autoreset) along the way"
+    # The dtypes that SyncVectorEnv batches the single env's Python floats, ints and arrays into.
+    _, rewards, _, _, infos = out
+    assert rewards.dtype == np.float64 and rewards.flags.writeable
+    assert infos["distance"].dtype == np.float64 and infos["body_surface"].dtype == np.int64
+    assert infos["sank"].dtype == np.bool_ and infos["motor_power"].dtype == np.float32
+    assert infos["motor_power"].shape == (N, 4)
+    # A masked reset with seeds (plain ints, a NumPy int, None) is the same too.
+    mask = np.array([True, False, True, True])
+    seeds = [5, None, np.int64(6), None]
+    assert same(
+        ours.reset(seed=seeds, options={"reset_mask": mask}),
+        sync.reset(seed=seeds, options={"reset_mask": mask.copy()}),
+    )
+    for a in actions(9, 10):
+        assert same(ours.step(a), sync.step(a))
+    assert ours.np_random_seed[0] == sync.np_random_seed[0] == 5
+
+
+def test_np_random_seed_is_each_envs_as_sync_reports_it():
+    ours, sync = WaterRunnerVectorEnv(N, **KWARGS), sync_of(N, **KWARGS)
+    ours.reset(seed=40)
+    sync.reset(seed=40)
+    assert ours.np_random_seed == sync.np_random_seed == (40, 41, 42, 43)
+    assert len(ours.np_random) == N and ours.np_random[0] is not ours.np_random[1]
+    ours.reset()  # continuing each stream keeps each seed
+    ours.reset(seed=[7, None, None, 8])
+    assert ours.np_random_seed == (7, 41, 42, 8)
+    # A first reset without a seed: each env reports the seed of the np_random its episode's
+    # seed was drawn from, as a single env does.
+    fresh = WaterRunnerVectorEnv(N, **KWARGS)
+    obs, _ = fresh.reset()
+    reported = fresh.np_random_seed
+    assert all(type(s) is int for s in reported) and len(set(reported)) == N
+    for i, s in enumerate(reported):
+        single = gym.make("WaterRunner-v0", **KWARGS).unwrapped
+        single.np_random = seeding.np_random(s)[0]
+        np.testing.assert_array_equal(single.reset()[0], obs[i])
+    assert fresh.np_random_seed == reported, "reading it draws nothing new"
+
+
+def test_seeds_can_be_arrays_as_sync_takes_them():
+    ours, sync = WaterRunnerVectorEnv(N, **KWARGS), sync_of(N, **KWARGS)
+    by_int = ours.reset(seed=3)
+    for seeds in (np.arange(3, 3 + N), np.arange(3, 3 + N, dtype=np.uint64), [3, 4, 5, 6]):
+        out = ours.reset(seed=seeds)
+        assert same(out, sync.reset(seed=seeds)) and same(out, by_int)
+    for bad, error in (
+        (np.arange(N) + 0.5, InvalidParameterError),  # floats: both refuse each entry
+        (np.arange(N + 1), ValueError),  # the wrong length
+        (np.array([-1, 0, 1, 2]), InvalidParameterError),
+    ):
+        with pytest.raises(error):
+            sync.reset(seed=bad)
+        with pytest.raises(error, match="seed"):
+            ours.reset(seed=bad)
+
+
+@pytest.mark.parametrize(
+    ("mask", "error"),
+    [
+        ([True, False, True, False], TypeError),  # no NumPy array
+        (np.array([1, 0, 1, 0]), TypeError),  # not bool
+        (np.array([1.0, 0.0, 0.0, 0.0]), TypeError),
+        (np.array([True, False]), ValueError),  # the wrong shape
+        (np.ones((1, N), bool), ValueError),
+        (np.zeros(N, bool), ValueError),  # nothing to reset
+    ],
+)
+def test_bad_reset_masks_raise_what_sync_raises(mask, error):
+    ours, sync = WaterRunnerVectorEnv(N), sync_of(N)
+    with pytest.raises(error) as theirs:
+        sync.reset(options={"reset_mask": mask})
+    with pytest.raises(error, match="reset_mask") as err:
+        ours.reset(options={"reset_mask": mask})
+    assert isinstance(err.value, type(theirs.value))
+
+
+def test_rgb_array_renders_each_envs_side_view_as_sync_does():
+    kwargs = {"terrain": "mixed", "control_dt": 0.02}
+    ours = gym.make_vec(
+        "WaterRunner-v0",
+        num_envs=3,
+        vectorization_mode="vector_entry_point",
+        render_mode="rgb_array",
+        **kwargs,
+    )
+    sync = sync_of(3, render_mode="rgb_array", **kwargs)
+    assert ours.render_mode == "rgb_array" and ours.metadata["render_modes"] == ["rgb_array"]
+    ours.reset(seed=2)
+    sync.reset(seed=2)
+    for _ in range(2):
+        frames, expected = ours.render(), sync.render()
+        assert type(frames) is tuple and len(frames) == 3
+        for frame, ref in zip(frames, expected, strict=True):
+            assert frame.shape == (480, 640, 3) and frame.dtype == np.uint8
+            np.testing.assert_array_equal(frame, ref)
+        assert not np.array_equal(frames[0], frames[1]), "each env its own robot and track"
+        a = np.tile(TROT[:1], (3, 1))
+        ours.step(a)
+        sync.step(a)
+    assert WaterRunnerVectorEnv(2).render() == (None, None)
+
+
+def test_pickling_rebuilds_the_env_from_its_arguments():
+    envs = gym.make_vec(
+        "WaterRunner-v0",
+        num_envs=N,
+        max_episode_steps=MAX_STEPS,
+        num_threads=2,
+        autoreset_mode=AutoresetMode.SAME_STEP,
+        **KWARGS,
+    )
+    envs.reset(seed=1)
+    for a in actions(10, 3):
+        envs.step(a)
+    back = pickle.loads(pickle.dumps(envs))
+    assert isinstance(back, WaterRunnerVectorEnv) and back.config == envs.config
+    assert (back.num_envs, back.num_threads, back.max_episode_steps) == (N, 2, MAX_STEPS)
+    assert back.autoreset_mode is AutoresetMode.SAME_STEP
+    assert back.observation_space == envs.observation_space
+    with pytest.raises(gym.error.ResetNeeded):
+        back.step(actions(0, 1)[0])  # a fresh env
+    assert same(back.reset(seed=21), envs.reset(seed=21))
+    for a in actions(11, 30):
+        assert same(back.step(a), envs.step(a))
+    # A mode set after construction (as the SB3 adapter does) is the one that is rebuilt.
+    bare = WaterRunnerVectorEnv(2)
+    bare.set_autoreset_mode(AutoresetMode.DISABLED)
+    assert pickle.loads(pickle.dumps(bare)).autoreset_mode is AutoresetMode.DISABLED
 
 
 def test_same_seed_same_episodes_and_different_seeds_differ():

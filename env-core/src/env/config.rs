@@ -28,7 +28,8 @@ use crate::spatial::SpatialOptions;
 config_struct! {
     /// The `mixed` track: three segments, ground, water, ground — or, with probability
     /// `water_first`, water, ground, water — each length drawn per episode from the robot's RNG
-    /// from the range of its place (the first, middle and last segment).
+    /// from the range of its place (the first, middle and last segment). The lengths have no
+    /// upper bound: a longer segment is only a longer track.
     #[derive(Debug, Clone, Copy, PartialEq)]
     pub struct MixedTrack {
         /// Length range of the first (start) segment.
@@ -127,31 +128,45 @@ impl std::str::FromStr for TerrainPreset {
     }
 }
 
+/// The largest reward weight (physics bounds no preference; the reward is float32, and at most
+/// 1e6 each, every term and their sum stay far inside its range, 3.4e38).
+pub const MAX_REWARD_WEIGHT: Real = 1e6;
+/// The fastest start (m/s), of `start_speed` and `reset_noise.velocity`: about the fastest the
+/// feet move relative to the body (see `start_speed`).
+pub const MAX_START_SPEED: Real = 5.0;
+/// The highest start (m), of `reset_clearance` and `reset_noise.height` (see `reset_clearance`).
+pub const MAX_START_HEIGHT: Real = 0.5;
+/// The longest control step (s): the period of the slowest gait the action commands.
+pub const MAX_CONTROL_DT: Real = 1.0;
+/// The longest physics step (s) that follows the ground contact (see `dt`).
+pub const MAX_DT: Real = 2e-3;
+
 config_struct! {
-    /// Reward weights (see [`crate::env::reward`] for the terms). Each must be finite and ≥ 0; the
+    /// Reward weights (see [`crate::env::reward`] for the terms). Each must be finite and in
+    /// [0, [`MAX_REWARD_WEIGHT`] = 1e6] (the reward is float32; physics bounds no weight); the
     /// signs are fixed by the formula.
     #[derive(Debug, Clone, Copy, PartialEq)]
     pub struct RewardWeights {
         /// w_v, per m/s of mean forward (+x) COM speed over the control step.
-        forward_speed: Real = 1.0, "1/(m/s)", Rule::NonNegative;
+        forward_speed: Real = 1.0, "1/(m/s)", Rule::AtMost(MAX_REWARD_WEIGHT);
         /// w_e, per W of mean electrical power drawn over the control step (the robot draws
         /// ≈ 4.5 W trotting on ground at 7 Hz, ≈ 4.8 W on water at 9 Hz).
-        energy: Real = 0.05, "1/W", Rule::NonNegative;
+        energy: Real = 0.05, "1/W", Rule::AtMost(MAX_REWARD_WEIGHT);
         /// w_a, per rad² of roll² + pitch² at the end of the control step.
-        attitude: Real = 0.5, "1/rad²", Rule::NonNegative;
+        attitude: Real = 0.5, "1/rad²", Rule::AtMost(MAX_REWARD_WEIGHT);
         /// Bonus per control step that does not end in a failure (flip, sinking, divergence).
-        alive: Real = 0.1, "", Rule::NonNegative;
+        alive: Real = 0.1, "", Rule::AtMost(MAX_REWARD_WEIGHT);
         /// Bonus on the control step that reaches the end of the track (a success).
-        success: Real = 0.0, "", Rule::NonNegative;
+        success: Real = 0.0, "", Rule::AtMost(MAX_REWARD_WEIGHT);
         /// Penalty on the control step that ends the episode in a failure (flip, sinking,
         /// divergence).
-        failure: Real = 0.0, "", Rule::NonNegative;
+        failure: Real = 0.0, "", Rule::AtMost(MAX_REWARD_WEIGHT);
         /// w_p, per m of new ground: the gain of the episode's furthest COM x (pays each metre
         /// of the track once, whatever the robot does in between).
-        progress: Real = 0.0, "1/m", Rule::NonNegative;
+        progress: Real = 0.0, "1/m", Rule::AtMost(MAX_REWARD_WEIGHT);
         /// w_Δ, per unit² of the mean squared change of the action from the previous control
         /// step (frequency and offsets in action units, offsets wrapped): a smooth command.
-        action_rate: Real = 0.0, "", Rule::NonNegative;
+        action_rate: Real = 0.0, "", Rule::AtMost(MAX_REWARD_WEIGHT);
     }
 }
 
@@ -160,9 +175,9 @@ config_struct! {
     /// parameter under water, `StepReport::sunk`) and a non-finite state always end it too.
     #[derive(Debug, Clone, Copy, PartialEq)]
     pub struct Termination {
-        /// Largest |roll| (60°), in (0, π].
+        /// Largest |roll| (60°), in (0, π]: roll is an angle in (−π, π].
         max_roll: Real = 60.0_f64.to_radians(), "rad", Rule::UpTo(std::f64::consts::PI);
-        /// Largest |pitch| (60°), in (0, π/2].
+        /// Largest |pitch| (60°), in (0, π/2]: pitch is an angle in [−π/2, π/2].
         max_pitch: Real = 60.0_f64.to_radians(), "rad", Rule::UpTo(std::f64::consts::FRAC_PI_2);
     }
 }
@@ -227,19 +242,26 @@ impl Randomization {
 config_struct! {
     /// Random perturbations of the start state, drawn from the robot's RNG at each reset
     /// (docs/model.md §9.6: on by default, so that no two episodes start alike;
-    /// [`ResetNoise::OFF`] turns them off). Every amplitude must be finite and ≥ 0.
+    /// [`ResetNoise::OFF`] turns them off). Every amplitude must be finite, ≥ 0 and at most its
+    /// physical bound: π for the angles, [`MAX_START_SPEED`] and [`MAX_START_HEIGHT`].
     #[derive(Debug, Clone, Copy, PartialEq)]
     pub struct ResetNoise {
-        /// Reference (FL crank) phase: uniform in ±this around 0 (π: anywhere in the turn).
-        crank_phase: Real = std::f64::consts::PI, "rad", Rule::NonNegative;
-        /// Each crank's own phase error from the gait: uniform in ±this.
-        crank_jitter: Real = 0.1, "rad", Rule::NonNegative;
-        /// Heading (yaw): uniform in ±this.
-        yaw: Real = 0.05, "rad", Rule::NonNegative;
-        /// Horizontal COM velocity: each of v_x, v_y uniform in ±this.
-        velocity: Real = 0.0, "m/s", Rule::NonNegative;
-        /// Extra drop height of the lowest point: uniform in [0, this].
-        height: Real = 0.002, "m", Rule::NonNegative;
+        /// Reference (FL crank) phase: uniform in ±this around 0 (π: anywhere in the turn). At
+        /// most π: ±π already covers the whole turn.
+        crank_phase: Real = std::f64::consts::PI, "rad", Rule::AtMost(std::f64::consts::PI);
+        /// Each crank's own phase error from the gait: uniform in ±this. At most π: ±π already
+        /// covers the whole turn.
+        crank_jitter: Real = 0.1, "rad", Rule::AtMost(std::f64::consts::PI);
+        /// Heading (yaw): uniform in ±this. At most π: ±π already covers every heading.
+        yaw: Real = 0.05, "rad", Rule::AtMost(std::f64::consts::PI);
+        /// Horizontal COM velocity: each of v_x, v_y uniform in ±this. At most 5 m/s: the legs
+        /// cannot drive the body faster than the feet move relative to it (3.1 m/s horizontally
+        /// at the motors' 15 Hz); a faster start is a throw.
+        velocity: Real = 0.0, "m/s", Rule::AtMost(MAX_START_SPEED);
+        /// Extra drop height of the lowest point: uniform in [0, this]. At most 0.5 m: with
+        /// `reset_clearance` a drop of at most 1 m, landing at ≤ 4.4 m/s, no faster than the
+        /// feet can move; from higher, the start is a fall.
+        height: Real = 0.002, "m", Rule::AtMost(MAX_START_HEIGHT);
     }
 }
 
@@ -256,22 +278,32 @@ config_struct! {
     #[derive(Debug, Clone, PartialEq)]
     pub struct EnvConfig {
         /// Control step: one action is held this long; a whole multiple of `dt` (checked to
-        /// 1e-9 relative after rounding).
-        control_dt: Real = 0.05, "s", Rule::Positive;
+        /// 1e-9 relative after rounding). At most 1 s, the period of the slowest gait the
+        /// action commands (1 Hz): a longer step holds one command over more than a stride of
+        /// every gait.
+        control_dt: Real = 0.05, "s", Rule::UpTo(MAX_CONTROL_DT);
         /// Physics step, chosen by the spatial convergence study (README, `cargo run --release
         /// -p env-core --example spatial_convergence`: gait statistics on water within 2 % of a
-        /// 50 µs reference; 2.5e-4 for 1 %).
-        dt: Real = 6.25e-4, "s", Rule::Positive;
+        /// 50 µs reference; 2.5e-4 for 1 %). At most 2e-3 s: a pad on the ground is a stiff
+        /// contact ringing with a period of about 8 ms, which fixed-step RK4 follows only with
+        /// several steps per period (at 2.5e-3 s a 12 Hz trot on ground tips over spuriously, at
+        /// 1e-2 s the state diverges in the first control step).
+        dt: Real = 6.25e-4, "s", Rule::UpTo(MAX_DT);
         /// Frequency of the trot that is the command at reset, before the first action. A start
         /// on ground is at rest with the cranks still (the policy spins the motors up); a start
         /// on water is a running start, the cranks already turning at this frequency (a trot
-        /// that runs on water; docs/model.md §9.6). At most `params.motor_max_freq_hz`.
-        initial_freq_hz: Real = 9.0, "Hz", Rule::NonNegative;
+        /// that runs on water; docs/model.md §9.6). At most `params.motor_max_freq_hz`, the
+        /// highest frequency the phase controller accepts.
+        initial_freq_hz: Real = 9.0, "Hz", Rule::AtMostParam("motor_max_freq_hz");
         /// Forward COM speed of a running start on water (about the speed a trot settles at
-        /// there; a robot at rest on water sinks before its legs lift it).
-        start_speed: Real = 1.0, "m/s", Rule::NonNegative;
+        /// there; a robot at rest on water sinks before its legs lift it). At most 5 m/s: the
+        /// legs cannot drive the body faster than the feet move relative to it (3.1 m/s
+        /// horizontally at the motors' 15 Hz; the fastest trot settles at 2.0 m/s on water).
+        start_speed: Real = 1.0, "m/s", Rule::AtMost(MAX_START_SPEED);
         /// Clearance of the robot's lowest point above the surface at reset (0: just touching).
-        reset_clearance: Real = 0.0, "m", Rule::NonNegative;
+        /// At most 0.5 m: with `reset_noise.height` a drop of at most 1 m, landing at ≤ 4.4 m/s,
+        /// no faster than the feet can move; from higher, the start is a fall.
+        reset_clearance: Real = 0.0, "m", Rule::AtMost(MAX_START_HEIGHT);
         parts {
             /// Robot parameters (default: [`Params::default`]); the randomised fields are redrawn
             /// per episode when [`EnvConfig::randomization`] says so.
@@ -350,7 +382,7 @@ impl EnvConfig {
             return Err(ModelError::option(
                 "initial_freq_hz",
                 f,
-                &format!("must be in [0, motor_max_freq_hz = {}]", self.params.motor_max_freq_hz),
+                &format!("must be in [0, params.motor_max_freq_hz = {}]", self.params.motor_max_freq_hz),
             ));
         }
         if self.max_steps == Some(0) {
@@ -540,6 +572,57 @@ mod tests {
         c.terrain = TerrainPreset::Water;
         assert_eq!(named(c.set("mixed_track.water", rows[0].default).unwrap_err()), "mixed_track.water");
         assert_eq!(&config_keys()[..3], ["terrain", "mixed_track", "control_dt"]);
+    }
+
+    /// Each bounded field takes its bound and refuses the next value up, naming itself and the
+    /// bound.
+    #[test]
+    fn every_upper_bound_is_enforced_and_named() {
+        let pi = std::f64::consts::PI;
+        let up = |v: Real| v * (1.0 + 1e-12);
+        let cases: [(&str, Real, &str); 18] = [
+            ("control_dt", 1.0, "(0, 1]"),
+            ("dt", 2e-3, "(0, 0.002]"),
+            ("start_speed", 5.0, "[0, 5]"),
+            ("reset_clearance", 0.5, "[0, 0.5]"),
+            ("initial_freq_hz", 15.0, "[0, params.motor_max_freq_hz = 15]"),
+            ("reward.forward_speed", 1e6, "[0, 1e6]"),
+            ("reward.energy", 1e6, "[0, 1e6]"),
+            ("reward.attitude", 1e6, "[0, 1e6]"),
+            ("reward.alive", 1e6, "[0, 1e6]"),
+            ("reward.success", 1e6, "[0, 1e6]"),
+            ("reward.failure", 1e6, "[0, 1e6]"),
+            ("reward.progress", 1e6, "[0, 1e6]"),
+            ("reward.action_rate", 1e6, "[0, 1e6]"),
+            ("reset_noise.crank_phase", pi, "[0, π]"),
+            ("reset_noise.crank_jitter", pi, "[0, π]"),
+            ("reset_noise.yaw", pi, "[0, π]"),
+            ("reset_noise.velocity", 5.0, "[0, 5]"),
+            ("reset_noise.height", 0.5, "[0, 0.5]"),
+        ];
+        for (key, max, shown) in cases {
+            let mut c = EnvConfig::default();
+            if key == "control_dt" {
+                c.dt = 1e-3; // 1 s is a whole number of these
+            }
+            c.set(key, Value::Real(max)).unwrap();
+            assert!(c.validate().is_ok(), "{key} = {max} is its bound");
+            for over in [up(max), 1e6 * max] {
+                c.set(key, Value::Real(over)).unwrap();
+                let e = c.validate().unwrap_err();
+                assert!(matches!(&e, ModelError::InvalidOption { name, .. } if name == key), "{key}: {e}");
+                assert!(e.to_string().contains(shown), "{key}: {e}");
+            }
+        }
+        // The rows show the bounds too; and a bound set by a parameter follows it.
+        let rule = |key: &str| EnvConfig::schema().into_iter().find(|r| r.key == key).unwrap().field.rule;
+        assert_eq!(rule("reset_clearance").describe(), "must be in [0, 0.5]");
+        assert_eq!(rule("initial_freq_hz").describe(), "must be in [0, params.motor_max_freq_hz]");
+        let mut c = EnvConfig { initial_freq_hz: 12.0, ..EnvConfig::default() };
+        c.params.motor_max_freq_hz = 10.0;
+        assert!(
+            matches!(c.validate(), Err(ModelError::InvalidOption { name, .. }) if name == "initial_freq_hz")
+        );
     }
 
     #[test]

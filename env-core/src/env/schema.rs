@@ -4,7 +4,8 @@
 //! fields by their dotted key (`reward.energy`) through `EnvConfig::get` and `EnvConfig::set`,
 //! so a field added to a table reaches Python, its docs and the command line without another
 //! edit. Checks that span several fields (a control step that is a whole number of physics
-//! steps, ranges of randomised parameters) stay in `EnvConfig::validate`.
+//! steps, ranges of randomised parameters, bounds set by a parameter) stay in
+//! `EnvConfig::validate`.
 
 use crate::error::ModelError;
 use crate::math::Real;
@@ -159,6 +160,11 @@ pub enum Rule {
     NonNegative,
     /// In (0, max].
     UpTo(Real),
+    /// In [0, max].
+    AtMost(Real),
+    /// ≥ 0 here; at most the `Params` field of this name, checked by `EnvConfig::validate`
+    /// (which knows the parameters).
+    AtMostParam(&'static str),
     /// In [0, 1] (probabilities).
     Fraction,
     /// Finite ends, low ≤ high, low > 0 (lengths).
@@ -175,9 +181,9 @@ impl Rule {
             Self::Any => String::new(),
             Self::Positive => "must be finite and > 0".into(),
             Self::NonNegative => "must be finite and >= 0".into(),
-            Self::UpTo(max) if *max == std::f64::consts::PI => "must be in (0, π]".into(),
-            Self::UpTo(max) if *max == std::f64::consts::FRAC_PI_2 => "must be in (0, π/2]".into(),
-            Self::UpTo(max) => format!("must be in (0, {max}]"),
+            Self::UpTo(max) => format!("must be in (0, {}]", bound(*max)),
+            Self::AtMost(max) => format!("must be in [0, {}]", bound(*max)),
+            Self::AtMostParam(name) => format!("must be in [0, params.{name}]"),
             Self::Fraction => "must be in [0, 1]".into(),
             Self::PositiveRange => "low <= high, both finite, low > 0".into(),
             Self::ParamRange => "low <= high, both valid values of the parameter".into(),
@@ -198,12 +204,21 @@ impl Rule {
             Ok(())
         };
         match (self, value) {
-            (Self::Positive | Self::NonNegative | Self::UpTo(_) | Self::Fraction, Value::Real(v)) => {
+            (
+                Self::Positive
+                | Self::NonNegative
+                | Self::UpTo(_)
+                | Self::AtMost(_)
+                | Self::AtMostParam(_)
+                | Self::Fraction,
+                Value::Real(v),
+            ) => {
                 let ok = v.is_finite()
                     && match self {
                         Self::Positive => v > 0.0,
-                        Self::NonNegative => v >= 0.0,
+                        Self::NonNegative | Self::AtMostParam(_) => v >= 0.0,
                         Self::UpTo(max) => v > 0.0 && v <= *max,
+                        Self::AtMost(max) => (0.0..=*max).contains(&v),
                         Self::Fraction => (0.0..=1.0).contains(&v),
                         _ => unreachable!(),
                     };
@@ -226,6 +241,19 @@ impl Rule {
                 Err(ModelError::option_text(key, &format!("{value:?}"), &format!("{rule:?} misapplied")))
             }
         }
+    }
+}
+
+/// An upper bound as the rules write it: π and π/2 by name, large ones as `1e6`.
+fn bound(max: Real) -> String {
+    if max == std::f64::consts::PI {
+        "π".into()
+    } else if max == std::f64::consts::FRAC_PI_2 {
+        "π/2".into()
+    } else if max.abs() >= 1e4 {
+        format!("{max:e}")
+    } else {
+        format!("{max}")
     }
 }
 
@@ -398,9 +426,30 @@ mod tests {
                 && !ok(Rule::NonNegative, Real::NAN)
         );
         assert!(ok(Rule::UpTo(2.0), 2.0) && !ok(Rule::UpTo(2.0), 2.0001) && !ok(Rule::UpTo(2.0), 0.0));
+        assert!(ok(Rule::AtMost(2.0), 0.0) && ok(Rule::AtMost(2.0), 2.0) && !ok(Rule::AtMost(2.0), 2.0001));
+        assert!(!ok(Rule::AtMost(2.0), -1e-300) && !ok(Rule::AtMost(Real::INFINITY), Real::INFINITY));
+        // The parameter's bound is `EnvConfig::validate`'s: the rule itself checks >= 0 only.
+        let param = Rule::AtMostParam("motor_max_freq_hz");
+        assert!(ok(param, 0.0) && ok(param, 1e9) && !ok(param, -1.0) && !ok(param, Real::NAN));
         assert!(ok(Rule::Fraction, 0.0) && ok(Rule::Fraction, 1.0) && !ok(Rule::Fraction, 1.01));
         assert!(!ok(Rule::Fraction, -0.0001) && !ok(Rule::Fraction, Real::NAN));
         let range = |lo, hi| Rule::PositiveRange.check("r", Value::Range(UniformRange::new(lo, hi))).is_ok();
         assert!(range(0.5, 1.0) && !range(0.0, 1.0) && !range(1.0, 0.5) && !range(0.5, Real::NAN));
+    }
+
+    #[test]
+    fn bounds_are_written_into_the_rule_and_the_error() {
+        assert_eq!(Rule::UpTo(std::f64::consts::PI).describe(), "must be in (0, π]");
+        assert_eq!(Rule::AtMost(std::f64::consts::PI).describe(), "must be in [0, π]");
+        assert_eq!(Rule::UpTo(std::f64::consts::FRAC_PI_2).describe(), "must be in (0, π/2]");
+        assert_eq!(Rule::AtMost(0.5).describe(), "must be in [0, 0.5]");
+        assert_eq!(Rule::AtMost(1e6).describe(), "must be in [0, 1e6]");
+        assert_eq!(Rule::UpTo(2e-3).describe(), "must be in (0, 0.002]");
+        assert_eq!(
+            Rule::AtMostParam("motor_max_freq_hz").describe(),
+            "must be in [0, params.motor_max_freq_hz]"
+        );
+        let e = Rule::AtMost(0.5).check("reset_clearance", Value::Real(1e6)).unwrap_err();
+        assert_eq!(e.to_string(), "invalid option `reset_clearance` = 1000000: must be in [0, 0.5]");
     }
 }

@@ -1,5 +1,6 @@
 """What the single and the vector env share: the config keywords, the spaces, the action
-conversion, seed checks and the info dict. Every number comes from the native core
+conversion, seed checks, the info dict (a single env's, and the vector env's batched as
+``SyncVectorEnv`` batches it) and the render modes. Every number comes from the native core
 (``waterrunner._core``)."""
 
 from __future__ import annotations
@@ -160,10 +161,12 @@ def check_seed(seed: object, name: str = "seed") -> int | None:
 
 
 def seeds_for(seed: object, num_envs: int) -> list[int | None]:
-    """Per-env seeds like Gymnasium's ``SyncVectorEnv``: None → all None, an int s → s + i, a
-    list → itself (length ``num_envs``)."""
+    """Per-env seeds like Gymnasium's ``SyncVectorEnv``: None → all None, an int (or NumPy int)
+    s → s + i, a sequence or array of ``num_envs`` ints, NumPy ints or None → itself."""
     if seed is None:
         return [None] * num_envs
+    if isinstance(seed, np.ndarray) and seed.ndim > 0:
+        seed = seed.tolist()  # NumPy ints as ints; anything else is refused below
     if isinstance(seed, Sequence) and not isinstance(seed, str | bytes):
         if len(seed) != num_envs:
             raise InvalidParameterError(
@@ -184,15 +187,30 @@ def draw_seed(rng: np.random.Generator) -> int:
     return int(rng.integers(0, 2**63, dtype=np.int64))
 
 
+def batched_info(info: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The batch's info arrays as ``SyncVectorEnv`` batches the single envs' infos: each
+    column of Python scalars (:func:`single_info`) as ``np.zeros(n, dtype=type(value))`` does
+    (float → float64, int → int64, bool → bool; the values convert exactly), the per-motor
+    (N, 4) float32 arrays as they are."""
+    return {
+        k: info[k] if info[k].ndim > 1 else info[k].astype(type(info[k][0].item()))
+        for k in INFO_KEYS
+    }
+
+
 def single_info(info: Mapping[str, np.ndarray]) -> dict[str, Any]:
     """Entry 0 of the batch's info arrays: Python scalars, per-motor entries (the core's
     (N, 4) arrays) as fresh float32 arrays of 4."""
     return {k: info[k][0].copy() if info[k].ndim > 1 else info[k][0].item() for k in INFO_KEYS}
 
 
-def check_render_mode(render_mode: object, modes: Sequence[str] = ()) -> None:
-    """``None`` or one of ``modes``."""
-    if render_mode is not None and render_mode not in modes:
+#: The render modes of both envs: ``rgb_array``, the side view (``waterrunner.viz.SideView``).
+RENDER_MODES = ("rgb_array",)
+
+
+def check_render_mode(render_mode: object) -> None:
+    """``None`` or one of :data:`RENDER_MODES`."""
+    if render_mode is not None and render_mode not in RENDER_MODES:
         raise InvalidParameterError(
-            f"render_mode: expected None or one of {list(modes)}, got {render_mode!r}"
+            f"render_mode: expected None or one of {list(RENDER_MODES)}, got {render_mode!r}"
         )

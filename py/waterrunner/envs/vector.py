@@ -9,8 +9,10 @@ parallel with the GIL released (``gymnasium.make_vec("WaterRunner-v0", num_envs=
 ((3, 47), dtype('float32'))
 >>> trot = np.tile(np.array([0.8, 1.0, 1.0, 0.0], dtype=np.float32), (3, 1))
 >>> obs, reward, terminated, truncated, info = envs.step(trot)
->>> reward.dtype, sorted(info)[:4]
-(dtype('float32'), ['_body_surface', '_distance', '_diverged', '_energy'])
+>>> reward.dtype, info["distance"].dtype, info["body_surface"].dtype, info["motor_power"].shape
+(dtype('float64'), dtype('float64'), dtype('int64'), (3, 4))
+>>> envs.np_random_seed
+(7, 8, 9)
 >>> envs.close()
 """
 
@@ -22,12 +24,14 @@ from typing import Any, Unpack
 
 import gymnasium
 import numpy as np
+from gymnasium.utils import EzPickle, seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from waterrunner import _core
 from waterrunner.envs import _common
 from waterrunner.errors import InvalidParameterError
+from waterrunner.viz.side_view import SideView
 
 __all__ = ["WaterRunnerVectorEnv"]
 
@@ -54,18 +58,26 @@ def _check_count(name: str, value: object, allow_none: bool = False) -> int | No
     return int(value)
 
 
-class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
+class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray], EzPickle):
     """``num_envs`` water-runner robots in one native batch (a ``gymnasium.vector.VectorEnv``).
 
-    Env i behaves exactly, bit for bit, like a single ``WaterRunner-v0`` env (see
+    It returns what ``gymnasium.vector.SyncVectorEnv`` of N single ``WaterRunner-v0`` envs
+    returns, bit for bit and dtype for dtype (see
     :class:`~waterrunner.envs.water_runner_v0.WaterRunnerEnv` for the action, observation,
-    reward and episode definitions): ``reset(seed=s)`` seeds env i with ``s + i`` like
-    ``SyncVectorEnv``, and the results do not depend on ``num_threads``.
+    reward and episode definitions): ``reset(seed=s)`` seeds env i with ``s + i``, and the
+    results do not depend on ``num_threads``.
 
-    Every step returns fresh arrays: observations ``(N, 47)`` float32, rewards ``(N,)``
-    float32, terminations and truncations ``(N,)`` bool, and ``infos`` as a dict of ``(N,)``
+    Every step returns fresh, writable arrays: observations ``(N, 47)`` float32, rewards
+    ``(N,)`` float64 (the single env's float32 values, batched as ``SyncVectorEnv`` batches
+    Python floats), terminations and truncations ``(N,)`` bool, and ``infos`` as a dict of
     arrays, each key with its ``_key`` mask (Gymnasium's vector convention; the keys of the
-    single env's ``info``).
+    single env's ``info``): float64 for the float keys, int64 for ``body_surface``, bool for
+    the flags, ``(N, 4)`` float32 for the per-motor keys. ``np_random_seed`` and
+    ``np_random`` are tuples with each env's, kept as a single env keeps its own: the seed of
+    its last seeded reset, before any the random seed of the ``np_random`` that its first
+    unseeded reset draws the episode's seed from. ``render()`` returns one frame per env.
+    Pickling re-creates the env from its arguments (``EzPickle``: a fresh env, to be reset);
+    ``copy.deepcopy`` copies its live state.
 
     Args:
         num_envs: Number of robots N.
@@ -80,7 +92,7 @@ class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             ``reset(options={"reset_mask": mask})``).
         num_threads: Run the batch on a dedicated pool of this many threads; None: rayon's
             global pool (one thread per core).
-        render_mode: No rendering yet: only None.
+        render_mode: None, or ``"rgb_array"``: :meth:`render` returns each env's side view.
         **config: The single env's config keywords (``terrain``, ``control_dt``, ``reward``, …:
             ``waterrunner.envs._common.EnvConfig``), each None for the core's default.
 
@@ -98,6 +110,15 @@ class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         render_mode: str | None = None,
         **config: Unpack[_common.EnvConfig],
     ) -> None:
+        EzPickle.__init__(
+            self,
+            num_envs,
+            max_episode_steps=max_episode_steps,
+            autoreset_mode=autoreset_mode,
+            num_threads=num_threads,
+            render_mode=render_mode,
+            **config,
+        )
         n = _check_count("num_envs", num_envs)
         assert n is not None
         threads = _check_count("num_threads", num_threads, allow_none=True)
@@ -111,17 +132,20 @@ class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         """The full configuration in use (every default filled in)."""
         self.num_envs = n
         self.render_mode = render_mode
+        self._view = None if render_mode is None else SideView()
         self.single_observation_space, self.single_action_space = _common.spaces_of(self.config)
         self.observation_space = batch_space(self.single_observation_space, n)
         self.action_space = batch_space(self.single_action_space, n)
         self.metadata = {
             "autoreset_mode": self._mode,
-            "render_modes": [],
+            "render_modes": list(_common.RENDER_MODES),
             "render_fps": round(1.0 / self.config["control_dt"]),
         }
         self.observation_structure: dict[str, tuple[int, int]] = dict(_core.OBS_INDEX)
         self._autoreset = np.zeros(n, dtype=np.bool_)
         self._seeded = np.zeros(n, dtype=np.bool_)
+        # Each env's np_random and its seed, as a single env keeps them (None: not drawn yet).
+        self._np_randoms: list[tuple[np.random.Generator, int] | None] = [None] * n
         self._needs_reset = True
 
     @property
@@ -149,7 +173,26 @@ class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         this to run a ``make_vec`` env in ``SAME_STEP``)."""
         self._mode = _autoreset_mode(mode)
         self.metadata = {**self.metadata, "autoreset_mode": self._mode}
+        self._ezpickle_kwargs = {**self._ezpickle_kwargs, "autoreset_mode": self._mode}
         self._needs_reset = True
+
+    def _np_random_of(self, i: int) -> tuple[np.random.Generator, int]:
+        """Env i's ``np_random`` and its seed, like a single env's: from its last reset seed,
+        else drawn from the OS entropy (once)."""
+        pair = self._np_randoms[i]
+        if pair is None:
+            pair = self._np_randoms[i] = seeding.np_random()
+        return pair
+
+    @property  # type: ignore[misc]
+    def np_random(self) -> tuple[np.random.Generator, ...]:  # type: ignore[override]
+        """Each env's ``np_random`` (what ``SyncVectorEnv`` returns: one per env)."""
+        return tuple(self._np_random_of(i)[0] for i in range(self.num_envs))
+
+    @property
+    def np_random_seed(self) -> tuple[int, ...]:  # type: ignore[override]
+        """Each env's ``np_random_seed`` (what ``SyncVectorEnv`` returns: one per env)."""
+        return tuple(self._np_random_of(i)[1] for i in range(self.num_envs))
 
     def _live(self) -> _core.Batch:
         if self._batch is None:
@@ -157,10 +200,10 @@ class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         return self._batch
 
     def _infos(self, info: Mapping[str, np.ndarray], where: np.ndarray | None = None) -> dict:
-        """Gymnasium's vector info dict: each key's array (zero outside ``where``) and mask."""
+        """Gymnasium's vector info dict: each key's array (zero outside ``where``) and mask,
+        with ``SyncVectorEnv``'s dtypes."""
         out: dict[str, Any] = {}
-        for key in _common.INFO_KEYS:
-            value = info[key]
+        for key, value in _common.batched_info(info).items():
             if where is None:
                 out[key], out[f"_{key}"] = value, np.ones(self.num_envs, dtype=np.bool_)
             else:
@@ -172,20 +215,27 @@ class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     def reset(
         self,
         *,
-        seed: int | Sequence[int | None] | None = None,
+        seed: int | Sequence[int | None] | np.ndarray | None = None,
         options: dict[str, Any] | None = None,
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        """Reset every env, or those of ``options["reset_mask"]`` (a bool array of shape
+        """Reset every env, or those of ``options["reset_mask"]`` (a NumPy bool array of shape
         ``(N,)``); ``seed`` is None (continue each env's stream), an int s (env i gets s + i)
-        or a list of N seeds (None entries continue)."""
+        or a sequence or array of N seeds (ints or NumPy ints; None entries continue).
+
+        Raises:
+            InvalidParameterError: a bad seed, or a ``reset_mask`` of the wrong shape or with
+                no True entry (``ValueError``s, as ``SyncVectorEnv`` raises).
+            TypeError: a ``reset_mask`` that is no NumPy bool array (as ``SyncVectorEnv``).
+        """
         batch = self._live()
         seeds = _common.seeds_for(seed, self.num_envs)
         mask = self._reset_mask(options)
-        super().reset(seed=seed if isinstance(seed, int) else None)
         todo = np.ones(self.num_envs, dtype=np.bool_) if mask is None else mask
-        for i in np.flatnonzero(todo & ~self._seeded):
-            if seeds[i] is None:
-                seeds[i] = _common.draw_seed(self.np_random)
+        for i in map(int, np.flatnonzero(todo)):
+            if seeds[i] is not None:  # as the single env's reset(seed=s): np_random from s
+                self._np_randoms[i] = seeding.np_random(seeds[i])
+            elif not self._seeded[i]:  # its first reset without a seed: a seed from np_random
+                seeds[i] = _common.draw_seed(self._np_random_of(i)[0])
         self._seeded |= todo
         obs = np.empty((self.num_envs, _core.OBS_DIM), dtype=np.float32)
         if mask is not None:
@@ -202,15 +252,16 @@ class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         if unknown:
             raise InvalidParameterError(f"options: unknown keys {unknown}; only 'reset_mask'")
         mask = options["reset_mask"]
-        if not isinstance(mask, np.ndarray) or mask.dtype != np.bool_:
-            raise InvalidParameterError(
-                "options['reset_mask'] must be a numpy bool array", "options"
-            )
+        # SyncVectorEnv's checks, in its order and with its exception types.
+        if not isinstance(mask, np.ndarray):
+            raise TypeError(f"options['reset_mask'] must be a numpy array, got {type(mask)}")
         if mask.shape != (self.num_envs,):
             raise InvalidParameterError(
                 f"options['reset_mask'] must have shape ({self.num_envs},), got {mask.shape}",
                 "options",
             )
+        if mask.dtype != np.bool_:
+            raise TypeError(f"options['reset_mask'] must have dtype bool, got {mask.dtype}")
         if not mask.any():
             raise InvalidParameterError(
                 "options['reset_mask'] must have at least one True entry", "options"
@@ -227,10 +278,11 @@ class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         n = self.num_envs
         a = _common.as_actions(actions)
         obs = np.empty((n, _core.OBS_DIM), dtype=np.float32)
-        rewards = np.empty(n, dtype=np.float32)
+        rewards32 = np.empty(n, dtype=np.float32)
         terminated = np.empty(n, dtype=np.bool_)
         truncated = np.empty(n, dtype=np.bool_)
-        batch.step(a, obs, rewards, terminated, truncated)
+        batch.step(a, obs, rewards32, terminated, truncated)
+        rewards = rewards32.astype(np.float64)  # SyncVectorEnv's dtype, the same values
         if self._mode is AutoresetMode.NEXT_STEP:
             pending = self._autoreset
             if pending.any():
@@ -256,6 +308,17 @@ class WaterRunnerVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         else:
             infos = self._infos(batch.info())
         return obs, rewards, terminated, truncated, infos
+
+    def render(self) -> tuple[np.ndarray | None, ...]:  # type: ignore[override]
+        """One frame per env, as ``SyncVectorEnv`` returns them: with
+        ``render_mode="rgb_array"`` each env's side view now (H × W × 3 uint8, the single env's
+        ``render()``); None for each env without a render mode."""
+        batch = self._live()
+        if self._view is None:
+            return (None,) * self.num_envs
+        return tuple(
+            self._view.render(batch.render_state(i), batch.track(i)) for i in range(self.num_envs)
+        )
 
     def render_state(self, index: int) -> dict[str, Any]:
         """Env ``index``'s render state now (see ``WaterRunnerEnv.render_state``)."""

@@ -202,15 +202,15 @@ class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
     | `render_mode`     | **None \| str**      | `None`                    | `"rgb_array"`: `render()` returns a side view (x–z) following the robot, a 480 × 640 × 3 uint8 frame drawn without a display (`waterrunner.viz.SideView`) |
     | `terrain`         | **str \| list**      | `{default:terrain}`       | `"ground"`, `"water"`, `"mixed"` (ground, water, ground with lengths drawn per episode) or a fixed list of `(kind, length_m)` segments from x = 0 |
     | `mixed_track`     | **dict**             | `{default:mixed_track}`   | segment length ranges (m) of `"mixed"` |
-    | `control_dt`      | **float**            | `{default:control_dt}`    | control step (s): one action is held this long; a whole multiple of `dt` |
-    | `dt`              | **float**            | `{default:dt}`            | physics step (s) |
-    | `initial_freq_hz` | **float**            | `{default:initial_freq_hz}` | frequency of the trot commanded at reset (Hz); the cranks' speed on a running start |
-    | `start_speed`     | **float**            | `{default:start_speed}`   | forward speed of a running start on water (m/s) |
-    | `reset_clearance` | **float**            | `{default:reset_clearance}` | height of the lowest point above the surface at reset (m) |
-    | `reward`          | **dict**             | `{default:reward}`        | reward weights (see Rewards), each ≥ 0 |
+    | `control_dt`      | **float**            | `{default:control_dt}`    | control step (s): one action is held this long; a whole multiple of `dt`; at most 1 s (a stride of the slowest gait) |
+    | `dt`              | **float**            | `{default:dt}`            | physics step (s); at most 2e-3 s (longer steps lose the pads' stiff ground contact) |
+    | `initial_freq_hz` | **float**            | `{default:initial_freq_hz}` | frequency of the trot commanded at reset (Hz); the cranks' speed on a running start; at most `params["motor_max_freq_hz"]` |
+    | `start_speed`     | **float**            | `{default:start_speed}`   | forward speed of a running start on water (m/s); at most 5 (about the fastest the feet move relative to the body) |
+    | `reset_clearance` | **float**            | `{default:reset_clearance}` | height of the lowest point above the surface at reset (m); at most 0.5 (with `reset_noise["height"]` a drop of at most 1 m) |
+    | `reward`          | **dict**             | `{default:reward}`        | reward weights (see Rewards), each in [0, 1e6] (so that the float32 reward stays finite) |
     | `termination`     | **dict**             | `{default:termination}`   | tip-over thresholds (rad, 60°), in (0, π] and (0, π/2] |
     | `randomization`   | **dict**             | `{default:randomization}` | per-episode uniform `(low, high)` draws of these parameters (absolute SI values); None: not randomised |
-    | `reset_noise`     | **dict**             | `{default:reset_noise}`   | reset perturbation amplitudes (rad, rad, rad, m/s, m; see Starting State) |
+    | `reset_noise`     | **dict**             | `{default:reset_noise}`   | reset perturbation amplitudes (rad, rad, rad, m/s, m; see Starting State), each ≥ 0 and at most π, π, π, 5 m/s (as `start_speed`) and 0.5 m (as `reset_clearance`) |
     | `params`          | **dict**             | `{}`                      | overrides of any robot parameter by name (Table I and docs/model.md values; `waterrunner.default_params()` lists them) |
     | `options`         | **dict**             | `{default:options}`       | model switches: planar degrees of freedom only, passive tail, body-box contact, cranks that follow the phase controller whatever the load (the paper's assumption) instead of the DC motors |
 
@@ -225,12 +225,12 @@ class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
       actions; 47-entry observation; four-term reward.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
+    metadata = {"render_modes": list(_common.RENDER_MODES), "render_fps": 20}
 
     def __init__(self, render_mode: str | None = None, **config: Unpack[_common.EnvConfig]) -> None:
         kwargs = _common.config_dict(type(self).__name__, config)
         EzPickle.__init__(self, render_mode=render_mode, **config)
-        _common.check_render_mode(render_mode, self.metadata["render_modes"])
+        _common.check_render_mode(render_mode)
         self.render_mode = render_mode
         self._view: SideView | None = None
         self._batch: _core.Batch | None = _core.Batch(1, kwargs)
@@ -240,7 +240,7 @@ class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
         self.observation_structure: dict[str, tuple[int, int]] = dict(_core.OBS_INDEX)
         """Each observation group's ``(start, stop)`` indices."""
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.config["control_dt"])}
-        self._seeded = False
+        self._has_reset = False
 
     @property
     def dt(self) -> float:
@@ -262,16 +262,23 @@ class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
         if options:
             raise InvalidParameterError(f"options: no reset options, got {sorted(options)}")
         super().reset(seed=core_seed)
-        if core_seed is None and not self._seeded:
+        if core_seed is None and not self._has_reset:
             core_seed = _common.draw_seed(self.np_random)
-        self._seeded = True
+        self._has_reset = True
         obs = np.empty((1, _core.OBS_DIM), dtype=np.float32)
         batch.reset(obs, seeds=[core_seed])
         return obs[0], _common.single_info(batch.info())
 
     def step(self, action: object) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
-        """One control step under ``action`` (see Action Space); never truncates itself."""
+        """One control step under ``action`` (see Action Space); never truncates itself.
+
+        Raises:
+            gymnasium.error.ResetNeeded: before the first :meth:`reset` (also of an unpickled
+                env, which is a fresh one).
+        """
         batch = self._live()
+        if not self._has_reset:
+            raise gymnasium.error.ResetNeeded("call reset() before step()")
         a = _common.as_actions(action)[np.newaxis]
         obs = np.empty((1, _core.OBS_DIM), dtype=np.float32)
         reward = np.empty(1, dtype=np.float32)
