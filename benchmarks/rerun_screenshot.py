@@ -1,7 +1,9 @@
 """The README's screenshot of a recording in the real Rerun viewer: records ``make demo``'s
 episode, the shipped policy from rest on the first held-out mixed track (its first 3 s: across
 the ground and the beach, onto the water), opens it in ``rerun`` with the default blueprint set
-to show the last step, and has the viewer save a screenshot.
+to show the last step, and has the viewer save a screenshot. The episode is cut at the step of
+its second half with the largest water forces (read back from a first recording of the whole
+3 s), so that the picture shows them.
 
     DISPLAY=:99 .venv/bin/python benchmarks/rerun_screenshot.py [--out FILE.png]
 
@@ -20,13 +22,28 @@ import sys
 import tempfile
 from pathlib import Path
 
+import numpy as np
 import rerun.blueprint as rrb
 from PIL import Image
+from rerun.chunk import RrdReader
 
 from waterrunner.cli import main as waterrunner
 from waterrunner.viz.recording import APPLICATION_ID, default_blueprint
 
 HERE = Path(__file__).resolve().parent
+
+
+def strongest_water_step(rrd: Path, first: int) -> int:
+    """The step, from ``first`` on, at which the water forces' arrows are longest in all."""
+    length: dict[int, float] = {}
+    for chunk in RrdReader(str(rrd)).stream().to_chunks():
+        batch = chunk.to_record_batch()
+        if chunk.entity_path == "/world/forces/water" and "step" in batch.schema.names:
+            vectors = batch.column("Arrows3D:vectors").to_pylist()
+            for step, arrows in zip(batch.column("step").to_pylist(), vectors, strict=True):
+                norms = np.linalg.norm(np.array(arrows).reshape(-1, 3), axis=1)
+                length[step] = length.get(step, 0.0) + float(norms.sum())
+    return max((s for s in length if s >= first), key=lambda s: (length[s], s))
 
 
 def main() -> None:
@@ -42,6 +59,9 @@ def main() -> None:
         argv = ["record", "--policy", args.policy, "--terrain", "mixed", "--seed", "1000000"]
         argv += ["--out", str(rrd)]
         if waterrunner([*argv, "--max-steps", str(args.steps)]) != 0:
+            sys.exit("rerun_screenshot.py: recording failed")
+        last = strongest_water_step(rrd, args.steps // 2)
+        if waterrunner([*argv, "--max-steps", str(last)]) != 0:
             sys.exit("rerun_screenshot.py: recording failed")
         # The default blueprint, with the time cursor on the last step.
         blueprint = rrb.Blueprint(

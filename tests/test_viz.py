@@ -1,6 +1,7 @@
 """Recordings and rendering (issue 7): the render state, the ``.rrd`` read back, recording
-leaves the episode as it is, the wrapper, the vector env's env k, ``rgb_array`` frames and
-``RecordVideo``, the ``record`` command and the overhead benchmark's smoke run."""
+leaves the episode as it is, one stream taking many episodes, the wrapper, the vector env's
+env k, the colours and the blueprint read back, ``rgb_array`` frames and ``RecordVideo``, the
+``record`` command and the overhead benchmark's smoke run."""
 
 from __future__ import annotations
 
@@ -28,7 +29,9 @@ rr = pytest.importorskip("rerun")
 from rerun.chunk import RrdReader  # noqa: E402
 
 from waterrunner.viz.recording import (  # noqa: E402
+    APPLICATION_ID,
     EpisodeRecorder,
+    default_blueprint,
     open_stream,
     record_episode,
     record_vector_episode,
@@ -53,8 +56,7 @@ ENTITIES = {
     "/world/com_trail",
     "/plots/height",
     "/plots/forward_speed",
-    "/plots/command/freq",
-    "/plots/command/offsets",
+    "/plots/command",
     "/plots/pad_theta",
     "/plots/reward",
     "/plots/power",
@@ -80,10 +82,43 @@ def _column(batches: list, name: str) -> np.ndarray:
     return np.array([v for _, v in rows])
 
 
-def _steps(batches: list) -> list[int]:
+def _row(batches: list, name: str, step: int) -> np.ndarray:
+    """Component ``name`` of an entity at ``step`` (all its instances)."""
+    for rb in batches:
+        if name in rb.schema.names:
+            steps, values = rb.column("step").to_pylist(), rb.column(name).to_pylist()
+            for at, value in zip(steps, values, strict=True):
+                if at == step:
+                    return np.array(value)
+    raise KeyError((name, step))
+
+
+def _steps(batches: list, timeline: str = "step") -> list[int]:
+    """The rows' times on ``timeline`` (those that are on it; ns on a duration timeline),
+    sorted."""
     return sorted(
-        s for rb in batches if "step" in rb.schema.names for s in rb.column("step").to_pylist()
+        s
+        for rb in batches
+        if timeline in rb.schema.names
+        for s in rb.column(timeline).cast("int64").to_pylist()
+        if s is not None
     )
+
+
+def _on(batches: list, timeline: str) -> list:
+    """The record batches of the rows on ``timeline``."""
+    return [rb for rb in batches if timeline in rb.schema.names]
+
+
+def _static(batches: list) -> list:
+    """The static record batches (on no timeline) of an entity."""
+    return [rb for rb in batches if not {"step", "sim_time"} & set(rb.schema.names)]
+
+
+def _verify(path: Path) -> None:
+    rerun = shutil.which("rerun") or str(Path(sys.executable).with_name("rerun"))
+    out = subprocess.run([rerun, "rrd", "verify", str(path)], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
 
 
 def _run(env: gym.Env, steps: int, seed: int = 3) -> tuple[np.ndarray, list[np.ndarray]]:
@@ -159,9 +194,80 @@ def test_rrd_has_the_entities_one_row_per_step_and_the_envs_positions(tmp_path):
     assert np.array_equal(logged, np.array(positions, dtype=np.float32))
     theta = _column(data["/plots/pad_theta"], "Scalars:scalars")
     assert theta.shape == (summary.rows,)  # first instance of each row; the rows have 4
-    rerun = shutil.which("rerun") or str(Path(sys.executable).with_name("rerun"))
-    out = subprocess.run([rerun, "rrd", "verify", str(path)], capture_output=True, text=True)
-    assert out.returncode == 0, out.stderr
+    # The last row's legs and pads: the env's linkage points in the body frame.
+    s = env.unwrapped.render_state()
+    rot = rotation_matrix(s["quaternion"])
+    body = {k: (np.asarray(s[k]) - s["position"]) @ rot for k in ("o2", "a", "b", "o4", "foot")}
+    legs = [
+        strip
+        for leg in range(4)
+        for strip in (
+            [body["o2"][leg], body["a"][leg], body["foot"][leg]],
+            [body["o4"][leg], body["b"][leg], body["a"][leg]],
+        )
+    ]
+    strips = "LineStrips3D:strips"
+    assert np.allclose(_row(data["/world/robot/legs"], strips, summary.steps), legs, atol=1e-6)
+    pads = (np.asarray(s["pad"]) - s["position"]) @ rot
+    assert np.allclose(_row(data["/world/robot/pads"], strips, summary.steps), pads, atol=1e-6)
+    # The episode's own timeline, "episode-0000", holds the same rows, at the sim time.
+    assert _steps(data["/world/robot"], "episode-0000") == _steps(data["/world/robot"], "sim_time")
+    _verify(path)
+
+
+def test_one_stream_takes_many_episodes_each_on_its_timeline(tmp_path):
+    """Three episodes of different lengths into one stream: every row of each is there, on
+    its own timeline (and on no other episode's), at the env's positions; on ``step`` and
+    ``sim_time`` they follow one another; the styles are sent once; the file verifies."""
+    path = tmp_path / "episodes.rrd"
+    lengths, seeds = (7, 12, 4), (5, 6, 7)
+    stream = open_stream(path)
+    summaries = [
+        record_episode(
+            gym.make("WaterRunner-v0", max_episode_steps=n, **FAST), TROT, stream, seed=seed
+        )
+        for n, seed in zip(lengths, seeds, strict=True)
+    ]
+    stream.disconnect()
+    _verify(path)
+    reader = RrdReader(str(path))
+    assert len(reader.recordings()) == 1
+    data = _read(path)
+    assert ENTITIES <= set(data)
+    names = [f"episode-{k:04d}" for k in range(3)]
+    offset, last_time = 0, -1
+    for name, n, seed, summary in zip(names, lengths, seeds, summaries, strict=True):
+        assert summary.steps == n
+        _, positions = _run(gym.make("WaterRunner-v0", max_episode_steps=n, **FAST), n, seed)
+        robot = _on(data["/world/robot"], name)
+        assert len(_steps(robot, name)) == n + 1
+        # Its rows on the stream's step: the next n + 1 after the episode before.
+        assert _steps(robot) == list(range(offset, offset + n + 1))
+        times = _steps(robot, "sim_time")
+        assert times[0] > last_time
+        offset, last_time = offset + n + 1, times[-1]
+        logged = _column(robot, "Transform3D:translation")
+        assert np.array_equal(logged, np.array(positions, dtype=np.float32))
+        for entity in ENTITIES:
+            on = _on(data[entity], name)
+            assert on, (entity, name)
+            others = set(names) - {name}
+            assert not any(others & set(rb.schema.names) for rb in on), (entity, name)
+        for entity in ("/plots/pad_theta", "/plots/reward", "/world/robot/legs"):
+            assert len(_steps(_on(data[entity], name), name)) == n + 1, (entity, name)
+    # The styles (colours, radii, series names): static, sent once for the three episodes.
+    for entity in ("/world/forces/water", "/world/robot/legs", "/plots/reward"):
+        assert sum(rb.num_rows for rb in _static(data[entity])) == 1, entity
+
+
+def test_episode_names_are_checked():
+    stream = open_stream()
+    env = gym.make("WaterRunner-v0", max_episode_steps=2, **FAST)
+    record_episode(env, TROT, stream, seed=0, episode="first")
+    for bad in ("first", "step", "sim_time", ""):
+        with pytest.raises(ValueError, match="episode"):
+            EpisodeRecorder(stream, env.unwrapped.track(), episode=bad)
+    assert record_episode(env, TROT, stream, seed=0, episode="second").steps == 2
 
 
 def test_recording_does_not_change_the_episode(tmp_path):
@@ -170,7 +276,7 @@ def test_recording_does_not_change_the_episode(tmp_path):
     recorded, _ = _run(env, 40)
     env.close()
     assert np.array_equal(plain, recorded)
-    assert [p.name for p in env.recorded] == ["episode-0000.rrd"]
+    assert env.recorded == ["episode-0000"] and env.path == tmp_path / "episodes.rrd"
 
 
 def test_wrapper_records_every_nth_episode(tmp_path):
@@ -182,12 +288,16 @@ def test_wrapper_records_every_nth_episode(tmp_path):
             obs, _, terminated, truncated, _ = env.step(TROT(obs))
             done = terminated or truncated
     env.close()
-    assert sorted(p.name for p in tmp_path.iterdir()) == [
-        "episode-0000.rrd",
-        "episode-0002.rrd",
-        "episode-0004.rrd",
-    ]
-    assert _steps(_read(tmp_path / "episode-0002.rrd")["/world/robot"]) == [0, 1, 2, 3]
+    names = ["episode-0000", "episode-0002", "episode-0004"]
+    assert [p.name for p in tmp_path.iterdir()] == ["episodes.rrd"] and env.recorded == names
+    _verify(env.path)
+    robot = _read(env.path)["/world/robot"]
+    assert _steps(robot) == list(range(12))  # 3 recorded episodes of 4 rows, one after another
+    for name in names:
+        assert len(_steps(_on(robot, name), name)) == 4
+    assert not _on(robot, "episode-0001")
+    with pytest.raises(RuntimeError, match="closed"):
+        env.reset(seed=0)
 
 
 def test_vector_env_k_is_recorded_as_that_env(tmp_path):
@@ -226,11 +336,18 @@ def test_an_episode_is_sent_columnar_not_row_by_row(monkeypatch):
         columns.clear()
         env = gym.make("WaterRunner-v0", max_episode_steps=steps, **FAST)
         record_episode(env, TROT, open_stream(), seed=0)
-        assert len(columns) == len(set(columns)) == 14  # one call per moving entity
+        assert len(columns) == len(set(columns)) == len(ENTITIES)  # one call per entity
         logged_once = len(calls)
         if steps == 5:
             few = logged_once
     assert logged_once == few, "rr.log calls do not grow with the episode"
+    # A second episode on the same stream logs nothing row by row nor static: its styles are
+    # the stream's.
+    stream = open_stream()
+    record_episode(gym.make("WaterRunner-v0", max_episode_steps=5, **FAST), TROT, stream, seed=0)
+    calls.clear()
+    record_episode(gym.make("WaterRunner-v0", max_episode_steps=5, **FAST), TROT, stream, seed=1)
+    assert calls == []
 
 
 def test_live_flushes_every_n_rows():
@@ -239,13 +356,123 @@ def test_live_flushes_every_n_rows():
     obs, info = env.reset(seed=0)
     rec = EpisodeRecorder(open_stream(), core.track(), flush_every=20)
     rec.add(0, core.render_record(), obs, 0.0, info)
-    pending = []
+    pending, total = [], 0.0
     for step in range(1, 46):
         obs, reward, _, _, info = env.step(TROT(obs))
         rec.add(step, core.render_record(), obs, reward, info)
-        pending.append(len(rec._rows))
+        pending.append(rec.pending)
+        total += float(reward)
+        # The tallies count the rows sent and those still buffered alike.
+        assert rec.total_reward == pytest.approx(total, rel=1e-12, abs=1e-12)
+        assert rec.last == (core.render_state()["t"], info["distance"])
     rec.close()
     assert max(pending) < 20 and pending[18] == 0 and rec.rows == 46
+
+
+# ---------------------------------------------------------------------------- what it looks like
+
+
+def _rgb(packed: int) -> tuple[int, int, int]:
+    """Rerun's packed 0xRRGGBBAA colour → (r, g, b)."""
+    return (packed >> 24) & 255, (packed >> 16) & 255, (packed >> 8) & 255
+
+
+def _contrast(a: tuple[int, ...], b: tuple[int, ...]) -> float:
+    """WCAG 2 contrast ratio of two sRGB colours (1 to 21)."""
+
+    def luminance(c: tuple[int, ...]) -> float:
+        lin = [
+            v / 12.92 if v <= 0.04045 else ((v + 0.055) / 1.055) ** 2.4
+            for v in (x / 255 for x in c)
+        ]
+        return 0.2126 * lin[0] + 0.7152 * lin[1] + 0.0722 * lin[2]
+
+    hi, lo = sorted((luminance(a), luminance(b)), reverse=True)
+    return (hi + 0.05) / (lo + 0.05)
+
+
+def test_force_arrows_stand_out_from_the_surface_under_them(tmp_path):
+    """Read back from a recording on ground, beach and water: water-force arrows against the
+    water and ground-force arrows against the ground reach WCAG's 3:1 for graphics, and the two
+    kinds of arrow differ."""
+    path = tmp_path / "mixed.rrd"
+    track = [("ground", 0.3), ("water", 1.0)]
+    env = gym.make("WaterRunner-v0", terrain=track, max_episode_steps=3)
+    stream = open_stream(path)
+    record_episode(env, TROT, stream, seed=0)
+    stream.disconnect()
+    data = _read(path)
+    kinds = [kind for kind, _, _ in env.unwrapped.track()]
+    boxes = [
+        colors
+        for rb in data["/world/terrain"]
+        if "Boxes3D:colors" in rb.schema.names
+        for colors in rb.column("Boxes3D:colors").to_pylist()
+    ]
+    surface = dict(zip(kinds, map(_rgb, boxes[0]), strict=True))
+    assert set(surface) == {"ground", "water"}
+
+    def arrows(entity: str) -> tuple[int, int, int]:
+        (style,) = _static(data[entity])
+        return _rgb(style.column("Arrows3D:colors").to_pylist()[0][0])
+
+    water, ground = arrows("/world/forces/water"), arrows("/world/forces/contact")
+    assert _contrast(water, surface["water"]) >= 3.0, (water, surface["water"])
+    assert _contrast(ground, surface["ground"]) >= 3.0, (ground, surface["ground"])
+    assert np.linalg.norm(np.subtract(water, ground)) > 100, (water, ground)
+
+
+def _blueprint_views(tmp_path: Path) -> dict[str, dict[str, list]]:
+    """The default blueprint saved and read back: each view's title → its components."""
+    path = tmp_path / "default.rbl"
+    default_blueprint().save(APPLICATION_ID, path)
+    reader = RrdReader(str(path))
+    parts: dict[str, dict[str, list]] = {}
+    for chunk in reader.stream(store=reader.blueprints()[0]).to_chunks():
+        rb = chunk.to_record_batch()
+        view = "/".join(chunk.entity_path.split("/")[:3])
+        if chunk.entity_path.startswith("/view/"):
+            for name in rb.schema.names:
+                if ":" in name:
+                    parts.setdefault(view, {})[name] = rb.column(name).to_pylist()[0]
+    return {p["ViewBlueprint:display_name"][0]: p for p in parts.values()}
+
+
+def test_plot_legends_sit_where_no_data_is_drawn_and_titles_fit(tmp_path):
+    """Read back from the saved blueprint: every plot with several series (their names read
+    back from a recording) shows its legend, the others do not; the legends are in the top
+    right, in the part of the time axis after the cursor, where the plots draw no data (the
+    data shown ends at the cursor) and which is wide enough for a legend; the titles are short
+    enough for a plot's title bar at the screenshot's 1200 × 700."""
+    path = tmp_path / "episode.rrd"
+    stream = open_stream(path)
+    record_episode(gym.make("WaterRunner-v0", max_episode_steps=2, **FAST), TROT, stream, seed=0)
+    stream.disconnect()
+    series: dict[str, int] = {}
+    for entity, batches in _read(path).items():
+        for rb in _static(batches):
+            if "SeriesLines:names" in rb.schema.names:
+                series[entity] = len(rb.column("SeriesLines:names").to_pylist()[0])
+    plots = {
+        title: view
+        for title, view in _blueprint_views(tmp_path).items()
+        if view["ViewBlueprint:class_identifier"] == ["TimeSeries"]
+    }
+    assert len(plots) == 6
+    for title, view in plots.items():
+        origin = "/" + view["ViewBlueprint:space_origin"][0]
+        shown = sum(n for e, n in series.items() if e == origin or e.startswith(origin + "/"))
+        assert shown >= 1, title
+        assert view["PlotLegend:visible"] == [shown > 1], title
+        assert view["PlotLegend:corner"] == [rr.blueprint.components.Corner2D.RightTop.value]
+        (window,) = view["TimeAxis:view_range"]  # cursor-relative, ns
+        assert window["start"] < 0 < window["end"]
+        assert window["end"] / (window["end"] - window["start"]) >= 0.3, title
+        (shown_range,) = view["VisibleTimeRanges:ranges"]
+        assert shown_range["timeline"] == "sim_time" and shown_range["range"]["end"] == 0
+        # At 1200 x 700 a plot's title bar holds about 16 characters beside its buttons; the
+        # old "pad deflection θ_t (rad)" was cut after "pad deflection θ".
+        assert len(title) <= 14, title
 
 
 # ---------------------------------------------------------------------------- rgb_array
@@ -310,7 +537,7 @@ def test_render_modes_other_than_rgb_array_are_refused():
     with pytest.raises(waterrunner.InvalidParameterError, match="render_mode"):
         WaterRunnerEnv(render_mode="human")
     with pytest.raises(waterrunner.InvalidParameterError, match="render_mode"):
-        WaterRunnerVectorEnv(2, render_mode="rgb_array")
+        WaterRunnerVectorEnv(2, render_mode="human")
 
 
 # ---------------------------------------------------------------------------- policies, CLI

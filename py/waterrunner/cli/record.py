@@ -29,12 +29,14 @@ from typing import Any
 
 from waterrunner.cli._args import (
     UsageError,
+    add_json_option,
     add_param_option,
     api_errors,
     finite_float,
     positive_int,
     print_json,
     print_table,
+    seed_value,
 )
 
 __all__ = ["DEFAULT_URL", "add_record"]
@@ -75,7 +77,9 @@ def add_record(sub: Any) -> None:
         help="pretrained, a run folder, an SB3 model file or GAIT@HZ (trot, pace, bound, pronk "
         "at 1-12 Hz, e.g. trot@9)",
     )
-    p.add_argument("--terrain", choices=("ground", "water", "mixed"), default="mixed")
+    p.add_argument(
+        "--terrain", choices=("ground", "water", "mixed"), default="mixed", help="the track"
+    )
     p.add_argument("--out", metavar="FILE.rrd", help="write the recording to this file")
     p.add_argument("--spawn", action="store_true", help="spawn a Rerun viewer and stream to it")
     p.add_argument(
@@ -97,9 +101,9 @@ def add_record(sub: Any) -> None:
         metavar="S",
         help=f"control step, s (default: {FIXED_GAIT_CONTROL_DT} for a fixed gait, else the env's)",
     )
-    p.add_argument("--seed", type=int, default=0, help="reset seed (default: 0)")
+    p.add_argument("--seed", type=seed_value, default=0, help="reset seed (default: 0)")
     add_param_option(p, "override a robot parameter (repeatable; see `waterrunner params`)")
-    p.add_argument("--json", action="store_true", help="print the episode's summary as JSON")
+    add_json_option(p, "print the episode's summary as JSON")
     p.set_defaults(handler=_cmd_record)
 
 

@@ -7,7 +7,8 @@
   :func:`~waterrunner.viz.recording.record_vector_episode`,
   :class:`~waterrunner.viz.recording.EpisodeRecorder`), and :mod:`waterrunner.viz.wrappers`:
   :class:`~waterrunner.viz.wrappers.RecordEpisodes`, a Gymnasium wrapper recording every n-th
-  episode. Both need the ``viz`` extra (``rerun-sdk``); import them from their modules.
+  episode; one stream takes many episodes, each on its own timeline. Both need the ``viz``
+  extra (``rerun-sdk``); import them from their modules.
 - :mod:`waterrunner.viz.policies`: fixed gaits (``"trot@9"``) and SB3 model files as policies.
 
 The robot's render state (``env.unwrapped.render_state()``: body pose and box, every leg's
