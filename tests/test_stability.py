@@ -249,11 +249,14 @@ def test_the_map_has_the_documented_layout_and_progress():
         [0.003],
         [7.0],
         transient_periods=8,
-        progress=lambda done, total: calls.append((done, total)),
+        progress=lambda done, total, label: calls.append((done, total, label)),
         **PAPER_PARAMS,
     )
     assert m.classification.shape == (2, 1, 1) and m.max_abs.shape == (2, 1, 1)
-    assert calls == [(1, 2), (2, 2)]
+    # once at the start, then once per finished cell (not per EI value)
+    assert calls == [(0, 2, "2 EI × 1 K_d × 1 f"), (1, 2, "2 EI × 1 K_d × 1 f")] + [
+        (2, 2, "2 EI × 1 K_d × 1 f")
+    ]
     single = floquet(
         1.22e-3, 7.0, 0.003, transient_periods=8, check_fd_step=False, seed=1, **PAPER_PARAMS
     )
@@ -269,6 +272,29 @@ def test_the_map_has_the_documented_layout_and_progress():
     with pytest.raises(InvalidParameterError, match="ei") as caught:
         stability_map(1e-3, [0.003], [5.0])
     assert caught.value.name == "ei"
+
+
+def test_the_map_reports_every_cell_on_stderr_and_stops_when_progress_raises(capsys):
+    axes = ([1.22e-3], [0.003], [6.0, 7.0])
+    stability_map(*axes, transient_periods=6, progress=True, **PAPER_PARAMS)
+    lines = capsys.readouterr().err.splitlines()  # not a terminal: plain lines
+    assert lines[0].startswith("stability map: 0/2 cells, 0 s elapsed, ETA ?")
+    assert lines[-1].startswith("stability map: 2/2 cells, done in ")
+    assert not any("\r" in line or "\x1b" in line for line in lines)
+
+    calls = []
+
+    def stop(done, total, label):
+        calls.append(done)
+        if done == 1:
+            raise RuntimeError("stop here")
+
+    with pytest.raises(RuntimeError, match="stop here"):
+        stability_map([1.22e-3], [0.003], [5.0, 6.0, 7.0], transient_periods=6, progress=stop)
+    assert calls == [0, 1]  # not called again once it raised
+    with pytest.raises(InvalidParameterError, match="progress") as caught:
+        stability_map(*axes, progress=5)
+    assert caught.value.name == "progress"
 
 
 def test_map_csv_round_trips(tmp_path):

@@ -162,29 +162,75 @@ def test_paper_stability_errors_carry_the_field_name(tmp_path, kwargs, name):
     assert caught.value.name == name, str(caught.value)
 
 
-def test_paper_all_combines_the_parts(tmp_path, monkeypatch):
-    """``paper --out``: one table of every part's anchors, each part's figures embedded."""
+def test_paper_all_combines_the_parts_and_prints_the_verdicts(tmp_path, monkeypatch, capsys):
+    """``paper --out``: the rules, one table of every part's anchors with their verdicts, each
+    part's figures embedded; ``verdicts.md`` and the printed table: one line per row."""
+    verdicts = {
+        "ground": {
+            "quantity": "steady state",
+            "paper": "0.3 s",
+            "ours": "1.00 s",
+            "verdict": "not",
+            "rule": "value",
+        },
+        "stability": {
+            "quantity": "max|λ|",
+            "paper": "0.491",
+            "ours": "0.579",
+            "verdict": "partly",
+            "rule": "value",
+        },
+    }
 
     def fake(part):
         def reproduce(out_dir, progress=None):
             out_dir.mkdir(parents=True, exist_ok=True)
+            v = verdicts[part]
             (out_dir / "report.md").write_text(
-                f"# {part}\n\n| paper statement | paper value | ours |\n|---|---|---|\n"
-                f"| {part} anchor | 1 | 2 |\n\n![{part} figure](fig.png)\n"
+                f"# {part}\n\n| paper statement | paper value | ours | verdict |\n"
+                f"|---|---|---|---|\n| {part} anchor | 1 | 2 | {v['verdict']} ({v['rule']}) |\n"
+                f"\n![{part} figure](fig.png)\n"
             )
-            return {"out_dir": str(out_dir), "files": {"report_md": str(out_dir / "report.md")}}
+            return {
+                "out_dir": str(out_dir),
+                "files": {"report_md": str(out_dir / "report.md")},
+                "verdicts": [v],
+            }
 
         return None if part == "water" else reproduce
 
     monkeypatch.setattr(paper_report, "_entry", fake)
-    m = paper_report.reproduce_all(tmp_path)
-    assert m["missing"] == ["water"] and set(m["parts"]) == {"ground", "stability"}
+    rc, out, _ = run(capsys, "paper", "--out", str(tmp_path), "--quiet")
+    assert rc == 0
     text = (tmp_path / "report.md").read_text()
-    assert "| part | paper statement | paper value | ours |" in text
-    assert "| ground | ground anchor | 1 | 2 |" in text
-    assert "| stability | stability anchor | 1 | 2 |" in text
+    assert "| part | paper statement | paper value | ours | verdict |" in text
+    assert "| ground | ground anchor | 1 | 2 | not (value) |" in text
+    assert "| stability | stability anchor | 1 | 2 | partly (value) |" in text
+    assert text.count("- *value*: ") == 1 and "- *trend*" not in text  # the rules used, once
     assert "![stability figure](stability/fig.png)" in text
     assert "Not available in this build: water." in text
+    md = (tmp_path / "verdicts.md").read_text()
+    assert "| part | quantity | paper | ours | verdict |" in md
+    assert "| ground | steady state | 0.3 s | 1.00 s | not (value) |" in md
+    assert "(0 reproduced, 1 partly, 1 not)" in md
+    # printed last: a header, one line per row, the count
+    table = out[out.index("part  ") :].splitlines()
+    assert table[0].split() == ["part", "quantity", "paper", "ours", "verdict"]
+    assert table[1].split() == [
+        "ground",
+        "steady",
+        "state",
+        "0.3",
+        "s",
+        "1.00",
+        "s",
+        "not",
+        "(value)",
+    ]
+    assert table[2].split()[0] == "stability" and table[2].endswith("partly (value)")
+    assert table[-1] == "0 reproduced, 1 partly, 1 not"
+    m = json.loads((tmp_path / "manifest.json").read_text())
+    assert m["verdicts"] == [{"part": p, **v} for p, v in verdicts.items()]
 
 
 @pytest.mark.slow
@@ -194,3 +240,4 @@ def test_paper_all_runs_every_available_part(capsys, tmp_path):
     text = (tmp_path / "report.md").read_text()
     assert "| stability | Fig. 12: Floquet multipliers" in text
     assert "| ground |" in text
+    assert "verdicts.md" in out and out.rstrip().splitlines()[-1].endswith(" not")

@@ -148,6 +148,7 @@ def stability_map(
     coords: str,
     samples: str,
     options: dict[str, float],
+    progress: Callable[[int, int], object] | None = None,
 ) -> dict[str, Any]: ...
 def planar_paper_state(
     params: dict[str, float],

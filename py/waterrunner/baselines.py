@@ -65,7 +65,6 @@ of the track). ``env_kwargs`` may set ``initial_freq_hz`` itself.
 from __future__ import annotations
 
 import math
-import sys
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -77,6 +76,7 @@ from gymnasium.vector import AutoresetMode
 
 from waterrunner import _core
 from waterrunner._json import finite_or_none, jsonable
+from waterrunner._progress import ProgressFn, progress_fn
 from waterrunner.envs import MAX_EPISODE_STEPS
 from waterrunner.envs._common import check_seed
 from waterrunner.envs.vector import WaterRunnerVectorEnv
@@ -126,9 +126,6 @@ SELECTION_RULE = (
 
 Policy = Callable[[np.ndarray], np.ndarray]
 """A policy: an observation batch ``(N, 47)`` → an action batch ``(N, 4)``."""
-
-#: ``progress(done, total, label)``, as the paper reproductions take it.
-ProgressFn = Callable[[int, int, str], None]
 
 _SURFACE_NAMES = ("ground", "water")
 
@@ -748,53 +745,6 @@ def _markdown_table(g: GridResult, terrain: str) -> list[str]:
     return [f"## {title}", "", *results_table(rows, has_end), ""]
 
 
-class _Bar:
-    """A progress bar on stderr: tqdm when installed, else one line with elapsed time and ETA
-    (rewritten in place on a terminal)."""
-
-    def __init__(self, total: int, title: str = "baselines") -> None:
-        self._total = total
-        self._title = title
-        self._t0 = time.perf_counter()
-        self._tty = bool(getattr(sys.stderr, "isatty", lambda: False)())
-        try:
-            from tqdm import tqdm
-        except ImportError:
-            self._tqdm = None
-        else:
-            self._tqdm = tqdm(total=total, desc=title, unit="cell", file=sys.stderr)
-
-    def __call__(self, done: int, total: int, label: str) -> None:
-        if self._tqdm is not None:
-            self._tqdm.set_postfix_str(label, refresh=False)
-            self._tqdm.update(done - self._tqdm.n)
-            if done >= total:
-                self._tqdm.close()
-            return
-        elapsed = time.perf_counter() - self._t0
-        eta = elapsed / done * (total - done) if done else math.nan
-        eta_text = f"{eta:.0f} s" if math.isfinite(eta) else "?"
-        line = f"{self._title}: {done}/{total} cells, {elapsed:.0f} s, ETA {eta_text}  {label}"
-        if self._tty:
-            sys.stderr.write("\r" + line.ljust(100) + ("\n" if done >= total else ""))
-        else:
-            sys.stderr.write(line + "\n")
-        sys.stderr.flush()
-
-
-def _progress_of(progress: bool | ProgressFn | None, total: int) -> ProgressFn | None:
-    if progress is None or progress is False:
-        return None
-    if progress is True:
-        return _Bar(total)
-    if callable(progress):
-        return progress
-    raise InvalidParameterError(
-        f"progress must be None, a bool or a callable(done, total, label), got {progress!r}",
-        "progress",
-    )
-
-
 def _check_gaits(gaits: Iterable[str]) -> tuple[str, ...]:
     out = tuple(str(g).strip().lower() for g in gaits)
     if not out:
@@ -851,8 +801,9 @@ def grid(
             ground and water grids are run for that even where ``terrains`` omits them, and
             kept in :attr:`GridResult.cells`); a :class:`SurfaceSwitching`: use it; False: no
             switching baseline.
-        progress: True: a progress bar on stderr (tqdm when installed); a callable
-            ``progress(done, total, label)`` after each evaluation; None/False: quiet.
+        progress: True: a progress bar on stderr (per evaluation, with elapsed time and
+            ETA; see :mod:`waterrunner._progress`); a callable ``progress(done, total,
+            label)`` after each evaluation; None/False: quiet.
         episodes, seed, num_threads, max_episode_steps, env_kwargs: As for :func:`evaluate`.
     """
     gait_names = _check_gaits(gaits)
@@ -870,7 +821,7 @@ def grid(
     total = len(order) * len(gait_names) * len(freq_values) + (
         len(wanted) if switching is not False else 0
     )
-    report = _progress_of(progress, total)
+    report = progress_fn(progress, "baselines", "cells")
     common: dict[str, Any] = {
         "episodes": n,
         "seed": seed,

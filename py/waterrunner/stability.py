@@ -33,7 +33,7 @@ from __future__ import annotations
 import csv
 import math
 import os
-from collections.abc import Callable, Iterable
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 
 from waterrunner import _core
+from waterrunner._progress import ProgressFn, progress_fn
 from waterrunner._validate import number as _number
 from waterrunner._validate import real as _real
 from waterrunner.errors import InvalidParameterError
@@ -489,14 +490,14 @@ def stability_map(
     transient_periods: int = 40,
     seed: int = 0,
     check_fd_step: bool = False,
-    progress: Callable[[int, int], None] | None = None,
+    progress: bool | ProgressFn | None = None,
     **params: float,
 ) -> StabilityMap:
     """Sweep EI × K_d × running frequency and analyse every cell (Fig. 13).
 
     Cells run in parallel in the core (rayon) and are independent and seeded by their index,
-    so the map does not depend on the thread count. The sweep is sent one EI value at a time so
-    that ``progress(done_cells, total_cells)`` can report between them.
+    so the map does not depend on the thread count. Ctrl-C stops the sweep within a cell's
+    time (the cells not yet started are skipped).
 
     Args:
         ei: EI values (N m²).
@@ -508,7 +509,9 @@ def stability_map(
         transient_periods: Periods of each cell's transient from rest.
         seed: Base seed (cell i uses seed + i).
         check_fd_step: Shooting: also compute each Jacobian with a 10x step (twice the cost).
-        progress: Called with (cells done, cells total) after each EI value.
+        progress: ``True`` for a progress bar on stderr (per cell, with elapsed time and ETA),
+            or a callable ``progress(done, total, label)`` called with 0 cells done, then once
+            per finished cell; ``None``/``False`` for silence (see :mod:`waterrunner._progress`).
         **params: Other parameter overrides, e.g. ``joint_contact=0`` (the paper's model).
     """
     method = _choice("method", method, METHODS)
@@ -517,8 +520,7 @@ def stability_map(
     kds = _axis("k_d", k_d, strict=False)
     freqs = _axis("freq_hz", freq_hz, strict=True)
     dt = FLOQUET_DEFAULT_DT if dt is None else _number("dt", dt, minimum=0.0, strict=True)
-    if progress is not None and not callable(progress):
-        raise InvalidParameterError(f"progress must be callable, got {progress!r}", "progress")
+    report = progress_fn(progress, "stability map", "cells")
     options = _options(
         transient_periods=transient_periods,
         skip_periods=0,
@@ -531,41 +533,37 @@ def stability_map(
         check_fd_step=check_fd_step,
     )
     overrides = _param_overrides(params)
-    per_ei = len(kds) * len(freqs)
-    total = len(eis) * per_ei
-    chunks = []
-    for i, value in enumerate(eis):
-        opts = dict(options, seed=options["seed"] + i * per_ei)
-        chunks.append(
-            _core.stability_map(
-                overrides, friction, [value], kds, freqs, dt, method, "closed", "perturbed", opts
-            )
-        )
-        if progress is not None:
-            progress((i + 1) * per_ei, total)
+    label = f"{len(eis)} EI × {len(kds)} K_d × {len(freqs)} f"
+    raw = _core.stability_map(
+        overrides,
+        friction,
+        eis,
+        kds,
+        freqs,
+        dt,
+        method,
+        "closed",
+        "perturbed",
+        options,
+        None if report is None else (lambda done, total: report(done, total, label)),
+    )
     shape = (len(eis), len(kds), len(freqs))
-    width = max(c["multipliers"].shape[1] for c in chunks)
-    lam = np.full((total, width), np.nan + 0j)
-    start = 0
-    for c in chunks:
-        m = c["multipliers"]
-        lam[start : start + m.shape[0], : m.shape[1]] = m
-        start += m.shape[0]
 
-    def cat(key: str) -> np.ndarray:
-        return np.concatenate([np.asarray(c[key]) for c in chunks]).reshape(shape)
+    def cells(key: str) -> np.ndarray:
+        return np.asarray(raw[key]).reshape(shape)
 
+    lam = np.asarray(raw["multipliers"])
     return StabilityMap(
         ei=np.asarray(eis),
         k_d=np.asarray(kds),
         freq_hz=np.asarray(freqs),
-        classification=cat("classification"),
-        max_abs=cat("max_abs"),
-        multipliers=lam.reshape(*shape, width),
-        settling_time=cat("settling_time"),
-        measured_settling_time=cat("measured_settling_time"),
-        perturbed_settling_time=cat("perturbed_settling_time"),
-        tail_period=cat("tail_period"),
+        classification=cells("classification"),
+        max_abs=cells("max_abs"),
+        multipliers=lam.reshape(*shape, lam.shape[1]),
+        settling_time=cells("settling_time"),
+        measured_settling_time=cells("measured_settling_time"),
+        perturbed_settling_time=cells("perturbed_settling_time"),
+        tail_period=cells("tail_period"),
         method=method,
         params=overrides,
     )

@@ -3,7 +3,8 @@
 //! [`analyse`] and keeps its multipliers and class. Cells run in parallel on rayon (the
 //! `parallel` feature, through [`crate::batch::parallel`]) and are independent, each seeded
 //! with `options.seed` + its index, so the map is bit-identical whatever the thread count, and
-//! identical without the feature.
+//! identical without the feature. [`stability_map_watched`] counts the finished cells in a
+//! [`MapProgress`] that another thread may read (a progress bar) and stop (Ctrl-C).
 
 use crate::analysis::poincare::PlanarPoincare;
 use crate::analysis::stability::{analyse, Classification, FloquetOptions, FLOQUET_DT_S};
@@ -14,6 +15,7 @@ use crate::math::Real;
 use crate::model::params::Params;
 use crate::planar::{PlanarConfig, PlanarModel};
 use nalgebra::Complex;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// What to sweep.
 ///
@@ -146,6 +148,63 @@ pub fn analyse_cell(
 
 /// Analyse every cell of `spec` (in parallel with the `parallel` feature).
 pub fn stability_map(spec: &MapSpec) -> Result<StabilityMap, ModelError> {
+    let map = stability_map_watched(spec, &MapProgress::default())?;
+    Ok(map.expect("nothing stops an unwatched map"))
+}
+
+/// What a running [`stability_map_watched`] shares with other threads: the count of finished
+/// cells, and a flag that stops it.
+#[derive(Debug, Default)]
+pub struct MapProgress {
+    done: AtomicUsize,
+    stop: AtomicBool,
+}
+
+impl MapProgress {
+    /// Cells finished so far.
+    pub fn done(&self) -> usize {
+        self.done.load(Ordering::Relaxed)
+    }
+
+    /// Skip every cell not yet started: the map then returns `Ok(None)` once the running cells
+    /// have finished.
+    pub fn stop(&self) {
+        self.stop.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether [`MapProgress::stop`] was called.
+    pub fn stopped(&self) -> bool {
+        self.stop.load(Ordering::Relaxed)
+    }
+}
+
+/// [`stability_map`], counting each finished cell in `progress`; `Ok(None)` if
+/// [`MapProgress::stop`] was called before the last cell started. The cells and their order are
+/// those of [`stability_map`]: the watch changes nothing but when the map ends.
+///
+/// ```
+/// use env_core::analysis::stability_map::{stability_map_watched, MapProgress};
+/// use env_core::prelude::*;
+///
+/// let spec = MapSpec {
+///     base: Params { joint_contact: 0.0, ..Params::default() },
+///     ei: vec![1.22e-3],
+///     k_d: vec![0.003],
+///     freq_hz: vec![7.0],
+///     options: FloquetOptions { transient_periods: 8, ..FloquetOptions::default() },
+///     ..MapSpec::default()
+/// };
+/// let progress = MapProgress::default();
+/// assert!(stability_map_watched(&spec, &progress)?.is_some());
+/// assert_eq!(progress.done(), 1);
+/// progress.stop();
+/// assert!(stability_map_watched(&spec, &progress)?.is_none());
+/// # Ok::<(), env_core::ModelError>(())
+/// ```
+pub fn stability_map_watched(
+    spec: &MapSpec,
+    progress: &MapProgress,
+) -> Result<Option<StabilityMap>, ModelError> {
     for (name, axis) in [("ei", &spec.ei), ("k_d", &spec.k_d), ("freq_hz", &spec.freq_hz)] {
         if axis.is_empty() {
             return Err(ModelError::option(name, 0.0, "the sweep needs at least one value"));
@@ -158,6 +217,21 @@ pub fn stability_map(spec: &MapSpec) -> Result<StabilityMap, ModelError> {
         .collect();
     let seeds: Vec<u64> = (0..jobs.len() as u64).map(|i| spec.options.seed.wrapping_add(i)).collect();
     let work: Vec<((Real, Real, Real), u64)> = jobs.into_iter().zip(seeds).collect();
-    let cells = parallel::try_map(&work, |&((ei, kd, f), seed)| analyse_cell(spec, ei, kd, f, seed))?;
-    Ok(StabilityMap { ei: spec.ei.clone(), k_d: spec.k_d.clone(), freq_hz: spec.freq_hz.clone(), cells })
+    let cells = parallel::try_map(&work, |&((ei, kd, f), seed)| {
+        if progress.stopped() {
+            return Ok(None);
+        }
+        let cell = analyse_cell(spec, ei, kd, f, seed)?;
+        progress.done.fetch_add(1, Ordering::Relaxed);
+        Ok(Some(cell))
+    })?;
+    let Some(cells) = cells.into_iter().collect::<Option<Vec<MapCell>>>() else {
+        return Ok(None);
+    };
+    Ok(Some(StabilityMap {
+        ei: spec.ei.clone(),
+        k_d: spec.k_d.clone(),
+        freq_hz: spec.freq_hz.clone(),
+        cells,
+    }))
 }

@@ -184,12 +184,11 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 
         data, markdown = result.to_dict(), result.markdown()
         if args.stability:
+            from waterrunner._progress import track
             from waterrunner.gait_stability import GAIT_TERRAINS, gait_floquet
 
-            gaits = [
-                gait_floquet(loaded, t)
-                for t in GAIT_TERRAINS  # loaded once, with --env-kwarg
-            ]
+            terrains = track(GAIT_TERRAINS, not args.quiet, "gait stability", "surfaces")
+            gaits = [gait_floquet(loaded, t) for t in terrains]  # loaded once, with --env-kwarg
             data["stability"] = {g.terrain: g.summary() for g in gaits}
             markdown += "\n## Floquet stability of the gait (waterrunner stability --policy)\n\n"
             markdown += "\n".join(g.markdown() for g in gaits)

@@ -12,7 +12,8 @@
 Each reproduction (:mod:`waterrunner.paper`) is one entry of :data:`PAPER_COMMANDS`. ``paper
 stability`` uses the paper's contact unless told otherwise. ``paper --out DIR`` runs every
 reproduction (ground, water, stability) and writes one report
-(:mod:`waterrunner.paper.report`). Matplotlib is imported only by the handlers.
+(:mod:`waterrunner.paper.report`). ``--out``, ``--quiet`` and ``--json`` may come before the
+part too (``paper --out DIR ground``). Matplotlib is imported only by the handlers.
 """
 
 from __future__ import annotations
@@ -25,13 +26,16 @@ from typing import Any
 from waterrunner import _core
 from waterrunner.cli._args import (
     UsageError,
+    add_json_option,
     add_param_option,
+    add_quiet_option,
     api_errors,
     axis_values,
     finite_float,
     parse_axis,
     positive_int,
     print_json,
+    required_out,
 )
 from waterrunner.planar import FRICTION_MODES
 
@@ -44,8 +48,20 @@ def _add_reproduction_options(p: argparse.ArgumentParser) -> None:
         "--friction", choices=FRICTION_MODES, default="regularized", help="ground friction law"
     )
     add_param_option(p, "override a parameter in every run (repeatable; not ei)")
-    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
-    p.add_argument("--json", action="store_true", help="print the manifest as JSON")
+    add_quiet_option(p, "no progress lines on stderr")
+    add_json_option(p, "print the manifest as JSON")
+
+
+def _add_part_out(p: argparse.ArgumentParser) -> None:
+    """A part's ``--out``, required but also accepted before the part (``paper --out DIR
+    ground``): SUPPRESS keeps the group's value, :func:`required_out` asks for one."""
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=argparse.SUPPRESS,
+        metavar="DIR",
+        help="output folder (required; may also come before the part)",
+    )
 
 
 def _print_manifest(args: argparse.Namespace, manifest: dict[str, Any], width: int) -> None:
@@ -75,7 +91,7 @@ def _add_paper_ground(sub: Any) -> None:
         description="Reproduce the paper's ground figures (Figs. 4, 6, 7, 8, 9) as PNG + CSV, "
         "with report.md comparing the paper's statements with our numbers.",
     )
-    p.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
+    _add_part_out(p)
     p.add_argument(
         "--duration",
         type=finite_float,
@@ -93,7 +109,7 @@ def _cmd_paper_ground(args: argparse.Namespace) -> int:
     params = dict(args.param or [])
     with api_errors(args, _GROUND_FLAGS, params):
         manifest = reproduce_ground(
-            args.out,
+            required_out(args),
             duration=args.duration,
             friction=args.friction,
             params=params,
@@ -123,7 +139,7 @@ def _add_paper_water(sub: Any) -> None:
         "Fig. 11: the cost Psi of Eq. 15) and the minimum running frequency on water, as "
         "PNG + CSV, with report.md comparing the paper's statements with our numbers.",
     )
-    p.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
+    _add_part_out(p)
     p.add_argument(
         "--ei-count",
         type=positive_int,
@@ -156,7 +172,7 @@ def _cmd_paper_water(args: argparse.Namespace) -> int:
     params = dict(args.param or [])
     with api_errors(args, _WATER_FLAGS, params):
         manifest = reproduce_water(
-            args.out,
+            required_out(args),
             ei_count=args.ei_count,
             ground_duration=args.ground_duration,
             water_duration=args.water_duration,
@@ -194,7 +210,7 @@ def _add_paper_stability(sub: Any) -> None:
         "Uses the paper's tip-only ground contact (joint_contact = 0) unless --param says "
         "otherwise.",
     )
-    p.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
+    _add_part_out(p)
     p.add_argument(
         "--ei",
         type=parse_axis,
@@ -219,7 +235,12 @@ def _add_paper_stability(sub: Any) -> None:
         metavar="HZ",
         help="running frequencies of the map (default 1:7)",
     )
-    p.add_argument("--dt", type=finite_float, default=None, help="integration step, s")
+    p.add_argument(
+        "--dt",
+        type=finite_float,
+        default=None,
+        help=f"integration step, s (default: {_core.FLOQUET_DEFAULT_DT:g}, the Floquet step)",
+    )
     p.add_argument(
         "--periods",
         type=positive_int,
@@ -228,8 +249,8 @@ def _add_paper_stability(sub: Any) -> None:
         help="crank periods of each transient from rest (default 40)",
     )
     add_param_option(p, "override a parameter (repeatable; not ei or k_d)")
-    p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
-    p.add_argument("--json", action="store_true", help="print the manifest as JSON")
+    add_quiet_option(p, "no progress line on stderr")
+    add_json_option(p, "print the manifest as JSON")
     p.set_defaults(handler=_cmd_paper_stability)
 
 
@@ -239,7 +260,7 @@ def _cmd_paper_stability(args: argparse.Namespace) -> int:
     params = dict(args.param or [])
     with api_errors(args, _STABILITY_FLAGS, params):
         manifest = reproduce_stability(
-            args.out,
+            required_out(args),
             ei=axis_values(args.ei),
             k_d=axis_values(args.kd),
             freq_hz=axis_values(args.freq),
@@ -275,14 +296,19 @@ def add_paper(sub: Any) -> None:
     paper_sub = p.add_subparsers(dest="figure", metavar="FIGURES", required=False)
     for add in PAPER_COMMANDS.values():
         add(paper_sub)
-    p.add_argument("--out", type=Path, metavar="DIR", help="output folder of all parts")
-    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
-    p.add_argument("--json", action="store_true", help="print the manifest as JSON")
+    p.add_argument(
+        "--out",
+        type=Path,
+        metavar="DIR",
+        help="output folder of all parts (with a part: that part's, as after it)",
+    )
+    add_quiet_option(p, "no progress lines on stderr")
+    add_json_option(p, "print the manifest as JSON")
     p.set_defaults(handler=_cmd_paper_all)
 
 
 def _cmd_paper_all(args: argparse.Namespace) -> int:
-    from waterrunner.paper.report import reproduce_all
+    from waterrunner.paper.report import reproduce_all, verdict_table
 
     if args.out is None:
         raise UsageError(args.prog, "give a part (ground, water, stability) or --out DIR")
@@ -295,4 +321,6 @@ def _cmd_paper_all(args: argparse.Namespace) -> int:
     for part in manifest["missing"]:
         print(f"{part}: not available in this build")
     print(f"report: {manifest['files']['report_md']}")
+    print(f"verdicts: {manifest['files']['verdicts_md']}\n")
+    print(verdict_table(manifest))
     return 0

@@ -8,7 +8,11 @@ JSON-serialisable manifest:
 - :func:`waterrunner.paper.water.reproduce_water` — water locomotion and the footpad cost,
   Figs. 10 and 11.
 - :func:`waterrunner.paper.stability.reproduce_stability` — stability, Figs. 12 and 13.
-- :func:`waterrunner.paper.report.reproduce_all` — all of them and one combined report.
+- :func:`waterrunner.paper.report.reproduce_all` — all of them, one combined report and
+  ``verdicts.md``.
+
+Every row of a report's table carries a verdict (reproduced, partly, not) by the rules of
+:mod:`waterrunner.paper.verdict`, which the report states at its top.
 
 The command line exposes them as ``waterrunner paper <name>`` (``waterrunner paper ground``,
 ``waterrunner paper water``, ``waterrunner paper stability``) and ``waterrunner paper --out

@@ -1,5 +1,5 @@
 """What the paper reproductions share: the paper's constants, CSV/figure/manifest writing,
-progress on stderr, number formatting.
+number formatting (progress is :mod:`waterrunner._progress`'s).
 
 This module is light (no matplotlib at import), so that library code such as
 :mod:`waterrunner.optimize` can use the paper's constants without loading the plotting stack.
@@ -11,8 +11,7 @@ import csv
 import json
 import math
 import os
-import sys
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -29,14 +28,11 @@ __all__ = [
     "PAPER_GROUND_PARAMS",
     "PAPER_NAMED_EI",
     "PAPER_OPTIMUM_EI",
-    "ProgressFn",
-    "StderrProgress",
     "fmt",
     "invalid",
     "output_dir",
     "overrides_note",
     "paper_overrides",
-    "progress_fn",
     "save_figure",
     "sci",
     "write_csv",
@@ -53,52 +49,11 @@ PAPER_NAMED_EI = (2.83e-5, 2.27e-4, 7.65e-4, 1.22e-3, 1.81e-3, 6e-3)
 #: §III-C: "Ψ is minimized at EI = 7.65e-4 ~ 1.81e-3 Pa m⁴ regardless of the choice of weights".
 PAPER_OPTIMUM_EI = (7.65e-4, 1.81e-3)
 
-ProgressFn = Callable[[int, int, str], None]
-"""``progress(done, total, label)``: called before each step and once with done == total."""
-
 
 def invalid(name: str, message: str) -> InvalidParameterError:
     """An :class:`~waterrunner.errors.InvalidParameterError` about the argument ``name``, which
     it carries as ``err.name`` (the command line finds the flag to blame from it)."""
     return InvalidParameterError(message, name)
-
-
-class StderrProgress:
-    """A progress line on stderr: rewritten in place on a terminal; elsewhere one line per
-    ``every`` steps (and the last)."""
-
-    def __init__(self, title: str = "progress", unit: str = "runs", every: int = 8) -> None:
-        self._title = title
-        self._unit = unit
-        self._every = max(1, int(every))
-        self._width = 0
-        self._tty = bool(getattr(sys.stderr, "isatty", lambda: False)())
-
-    def __call__(self, done: int, total: int, label: str) -> None:
-        line = f"{self._title}: {done}/{total} {self._unit}  {label}"
-        if self._tty:
-            pad = max(0, self._width - len(line))
-            self._width = len(line)
-            sys.stderr.write("\r" + line + " " * pad + ("\n" if done >= total else ""))
-        elif done >= total or done % self._every == 0:
-            sys.stderr.write(line + "\n")
-        sys.stderr.flush()
-
-
-def progress_fn(
-    progress: bool | ProgressFn | None, title: str = "progress", unit: str = "runs", every: int = 8
-) -> ProgressFn | None:
-    """``True`` → a :class:`StderrProgress`; a callable → itself; ``None``/``False`` → None."""
-    if progress is None or progress is False:
-        return None
-    if progress is True:
-        return StderrProgress(title, unit, every)
-    if callable(progress):
-        return progress
-    raise invalid(
-        "progress",
-        f"progress must be None, a bool or a callable(done, total, label), got {progress!r}",
-    )
 
 
 def fmt(v: object, digits: int = 6) -> str:

@@ -2,10 +2,12 @@
 and one report.
 
 :func:`reproduce_all` runs each reproduction into a subfolder of ``out_dir`` (``ground/``,
-``water/``, ``stability/``) and writes ``report.md``: one table of every paper anchor beside our
-value (the rows of the sub-reports' tables, with a column naming the part), then each part's
-figures, embedded from its subfolder. A reproduction that is not available in this build is
-listed as missing rather than failing the whole run.
+``water/``, ``stability/``) and writes ``report.md``: the verdict rules, one table of every paper
+anchor beside our value and its verdict (the rows of the sub-reports' tables, with a column
+naming the part), then each part's figures, embedded from its subfolder; and ``verdicts.md``:
+the rules and one short line per row (part, quantity, paper, ours, verdict), the table
+``waterrunner paper`` prints (:func:`verdict_table`). A reproduction that is not available in
+this build is listed as missing rather than failing the whole run.
 """
 
 from __future__ import annotations
@@ -14,13 +16,16 @@ import importlib
 import json
 import os
 import re
+import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from waterrunner._progress import ProgressFn
 from waterrunner.errors import InvalidParameterError
+from waterrunner.paper import verdict
 
-__all__ = ["PARTS", "reproduce_all"]
+__all__ = ["PARTS", "reproduce_all", "verdict_rows", "verdict_table"]
 
 #: Part name → (module, entry point, title).
 PARTS: dict[str, tuple[str, str, str]] = {
@@ -34,6 +39,8 @@ PARTS: dict[str, tuple[str, str, str]] = {
 }
 
 _IMAGE = re.compile(r"!\[([^\]]*)\]\(([^)]+)\)")
+#: The header of every part's table.
+_HEADER = ["paper statement", "paper value", "ours", "verdict"]
 
 
 def _entry(part: str) -> Callable[..., dict[str, Any]] | None:
@@ -75,12 +82,13 @@ def _figures(text: str, folder: str) -> list[str]:
 def reproduce_all(
     out_dir: str | os.PathLike[str],
     *,
-    progress: bool | None = None,
+    progress: bool | ProgressFn | None = None,
     parts: tuple[str, ...] = tuple(PARTS),
 ) -> dict[str, Any]:
     """Run the reproductions ``parts`` into subfolders of ``out_dir`` and write the combined
-    ``report.md`` and ``manifest.json``; returns the manifest (``parts``: each part's manifest,
-    ``missing``: parts not available in this build)."""
+    ``report.md``, ``verdicts.md`` and ``manifest.json``; returns the manifest (``parts``: each
+    part's manifest, ``missing``: parts not available in this build, ``verdicts``: every row's
+    verdict with its part, ``timings``: each part's wall time, s)."""
     unknown = [p for p in parts if p not in PARTS]
     if unknown:
         raise InvalidParameterError(f"unknown part {unknown[0]!r} (expected one of {tuple(PARTS)})")
@@ -90,22 +98,30 @@ def reproduce_all(
     out.mkdir(parents=True, exist_ok=True)
     manifests: dict[str, Any] = {}
     missing: list[str] = []
+    timings: dict[str, float] = {}
     for part in parts:
         fn = _entry(part)
         if fn is None:
             missing.append(part)
             continue
+        t0 = time.perf_counter()
         manifests[part] = fn(out / part, progress=progress)
+        timings[part] = time.perf_counter() - t0
+    rows = verdict_rows({"parts": manifests})
 
     lines = ["# Park & Sitti, compliant footpad: paper vs waterrunner", ""]
     lines.append(
         "Each part was reproduced into its own folder (its `report.md` has the details and its "
-        "CSV files the data). The table collects every paper anchor beside our value."
+        "CSV files the data). The table collects every paper anchor beside our value and its "
+        "verdict; [verdicts.md](verdicts.md) has them in short."
     )
     if missing:
         lines.append("")
         lines.append("Not available in this build: " + ", ".join(missing) + ".")
     lines.append("")
+    if rows:
+        lines.extend(verdict.rules_section([v for _, v in rows]))
+        lines.append("")
     combined: list[str] = []
     separate: dict[str, tuple[list[str], list[str]]] = {}
     texts: dict[str, str] = {}
@@ -113,13 +129,13 @@ def reproduce_all(
         text = (out / part / "report.md").read_text(encoding="utf-8")
         texts[part] = text
         header, body = _table_rows(text)
-        if len(header) == 3:
+        if header == _HEADER:
             combined.extend(f"| {part} {row}" for row in body)
         elif header:
             separate[part] = (header, body)
     if combined:
-        lines.append("| part | paper statement | paper value | ours |")
-        lines.append("|---|---|---|---|")
+        lines.append("| part | " + " | ".join(_HEADER) + " |")
+        lines.append("|" + "---|" * (len(_HEADER) + 1))
         lines.extend(combined)
         lines.append("")
     for part, (header, body) in separate.items():
@@ -137,12 +153,46 @@ def reproduce_all(
         lines.extend(_figures(text, part))
     report = out / "report.md"
     report.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    verdicts_md = out / "verdicts.md"
+    verdicts_md.write_text(_verdicts_md(rows, missing), encoding="utf-8")
     manifest = {
         "figure": "all",
         "out_dir": str(out.resolve()),
         "parts": manifests,
         "missing": missing,
-        "files": {"report_md": str(report.resolve()), "manifest_json": str(out / "manifest.json")},
+        "verdicts": [{"part": part, **v.to_dict()} for part, v in rows],
+        "timings": timings,
+        "files": {
+            "report_md": str(report.resolve()),
+            "verdicts_md": str(verdicts_md.resolve()),
+            "manifest_json": str(out / "manifest.json"),
+        },
     }
     (out / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n", encoding="utf-8")
     return manifest
+
+
+def verdict_rows(manifest: dict[str, Any]) -> list[tuple[str, verdict.Verdict]]:
+    """``(part, verdict)`` for every row of every part of a :func:`reproduce_all` manifest (or
+    of ``{"parts": {part: manifest}}``), in the order of the parts and their tables."""
+    return [
+        (part, verdict.Verdict(**v))
+        for part, m in manifest["parts"].items()
+        for v in m.get("verdicts", [])
+    ]
+
+
+def verdict_table(manifest: dict[str, Any]) -> str:
+    """The verdicts of a :func:`reproduce_all` manifest as plain text: one line per row (part,
+    quantity, paper, ours, verdict), then the count."""
+    rows = verdict_rows(manifest)
+    return verdict.table(rows) + f"\n\n{verdict.summary(v for _, v in rows)}"
+
+
+def _verdicts_md(rows: list[tuple[str, verdict.Verdict]], missing: list[str]) -> str:
+    lines = ["# Park & Sitti, compliant footpad: what waterrunner reproduces", ""]
+    lines += verdict.rules_section([v for _, v in rows]) if rows else ["No verdicts."]
+    if missing:
+        lines += ["", "Not available in this build: " + ", ".join(missing) + "."]
+    lines += ["", verdict.table(rows, markdown=True), ""]
+    return "\n".join(lines)

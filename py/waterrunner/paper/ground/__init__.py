@@ -38,15 +38,14 @@ from typing import Any
 import numpy as np
 
 from waterrunner import analysis
+from waterrunner._progress import ProgressFn, progress_fn
 from waterrunner.paper._common import (
     PAPER_GROUND_PARAMS,
     PAPER_OPTIMUM_EI,
-    ProgressFn,
     invalid,
     output_dir,
     overrides_note,
     paper_overrides,
-    progress_fn,
     write_manifest,
 )
 from waterrunner.paper.ground import figures, numbers
@@ -62,7 +61,7 @@ from waterrunner.paper.ground.constants import (
     SWEEP_THICKNESS_RATIOS,
     sweep_ei_values,
 )
-from waterrunner.paper.ground.report import render_report
+from waterrunner.paper.ground.report import render_report, verdicts
 from waterrunner.planar import FRICTION_MODES, simulate
 
 __all__ = [
@@ -90,8 +89,9 @@ def reproduce_ground(
     Args:
         out_dir: Folder to write into (created if missing; existing files are overwritten).
         duration: Simulated time of every run (s), at least 1 s.
-        progress: ``True`` for a progress line on stderr during the Fig. 9 sweep, or a
-            callable ``progress(done, total, label)``; ``None``/``False`` for silence.
+        progress: ``True`` for a progress bar on stderr during the Fig. 9 sweep, or a
+            callable ``progress(done, total, label)``; ``None``/``False`` for silence (see
+            :mod:`waterrunner._progress`).
         friction: Ground friction mode of every run (``"regularized"`` or ``"paper"``).
         params: Parameter overrides for every run (see ``waterrunner.default_params()``), on
             top of :data:`PAPER_GROUND_PARAMS` (the paper's tip-only contact; pass
@@ -99,8 +99,9 @@ def reproduce_ground(
 
     Returns:
         A JSON-serialisable manifest: ``out_dir``, ``files`` (name → path; ``fig4_png``,
-        ``fig4_csv``, …, ``report_md``, ``manifest_json``), ``numbers`` (the report's computed
-        values) and the run settings.
+        ``fig4_csv``, …, ``report_md``, ``manifest_json``), ``verdicts`` (each row of the
+        report's table: quantity, paper, ours, verdict, rule; :mod:`waterrunner.paper.verdict`),
+        ``numbers`` (the report's computed values) and the run settings.
 
     Raises:
         InvalidParameterError: for a bad duration, friction, progress or an ``out_dir`` that is
@@ -117,7 +118,7 @@ def reproduce_ground(
         )
     if friction not in FRICTION_MODES:
         raise invalid("friction", f"friction must be one of {FRICTION_MODES}, got {friction!r}")
-    report_progress = progress_fn(progress, "Fig. 9 sweep", "runs", every=8)
+    report_progress = progress_fn(progress, "Fig. 9 sweep", "runs")
     overrides = paper_overrides(params)
     out = output_dir(out_dir)
 
@@ -146,6 +147,7 @@ def reproduce_ground(
     sweep_numbers = numbers.sweep_numbers(sweep_rows)
     extents = loop.extents()
     peak = loop.peak_speed_per_hz()
+    verdict_rows = verdicts(fig_numbers, sweep_numbers, sweep_rows, extents)
     files["report_md"] = out / "report.md"
     text = render_report(
         files,
@@ -158,6 +160,7 @@ def reproduce_ground(
         friction,
         run.dt,
         overrides,
+        verdict_rows,
     )
     files["report_md"].write_text(text, encoding="utf-8")
     files["manifest_json"] = out / "manifest.json"
@@ -171,6 +174,7 @@ def reproduce_ground(
             "params": overrides,
             "dt": run.dt,
             "files": {k: v.resolve() for k, v in files.items()},
+            "verdicts": [v.to_dict() for v in verdict_rows.values()],
             "numbers": {
                 "figs678": fig_numbers,
                 "fig9": sweep_numbers,

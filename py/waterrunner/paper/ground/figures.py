@@ -20,10 +20,12 @@ from waterrunner.paper._common import (
     write_csv,
 )
 from waterrunner.paper.ground.constants import (
+    EI_BASE,
     PAD_EVERY_DEG,
     PAPER_STEADY_STATE_S,
     PLOT_SAMPLE_S,
     SWEEP_FREQS_HZ,
+    SWEEP_THICKNESS_RATIOS,
 )
 from waterrunner.planar import PlanarResult
 
@@ -242,22 +244,17 @@ def fig8(out: Path, run: PlanarResult) -> dict[str, Any]:
         if run.steady_state_time is not None:
             ax.axvline(run.steady_state_time, color="tab:red", lw=1.4)
         ax.grid(True, alpha=0.3)
-    ours = (
-        f"ours: steady state at {run.steady_state_time:.2f} s"
-        if run.steady_state_time is not None
-        else f"ours: no steady state within {run.t[-1]:.1f} s"
-    )
     handles = [
-        ax_x.plot([], [], color="tab:red", lw=1.4)[0],
         ax_x.plot([], [], color="tab:gray", ls="--", lw=1.2)[0],
         Patch(color="0.85"),
     ]
-    ax_x.legend(
-        handles,
-        [ours, f"paper: {PAPER_STEADY_STATE_S} s", "window of the summaries"],
-        loc="upper left",
-        fontsize=8.5,
-    )
+    labels = [f"paper: {PAPER_STEADY_STATE_S} s", "window of the summaries"]
+    if run.steady_state_time is not None:
+        handles.insert(0, ax_x.plot([], [], color="tab:red", lw=1.4)[0])
+        labels.insert(0, f"ours: steady state at {run.steady_state_time:.2f} s")
+    else:  # no line to draw: said beside the paper's
+        labels[0] += f"; ours: no steady state within {run.t[-1]:.1f} s"
+    ax_x.legend(handles, labels, loc="upper left", fontsize=8.5)
     ax_x.set_ylabel("x, forward (m)")
     ax_y.set_ylabel("y, COM height (mm)")
     ax_y.set_xlabel("time t (s)")
@@ -306,19 +303,33 @@ def fig9(
     csv_path = out / "fig9_distance_per_step.csv"
     write_csv(csv_path, _SWEEP_HEADER, [[r[c] for c in _SWEEP_COLUMNS] for r in rows])
 
-    fig = Figure(figsize=(9.0, 5.6), layout="constrained")
+    fig = Figure(figsize=(9.4, 6.0), layout="constrained")
     ax = fig.add_subplot()
-    colors = matplotlib.colormaps["tab10"].colors
+    # frequency in order along a colormap, and a line style and marker each, so that the close
+    # 4-7 Hz lines stay apart
+    cmap = matplotlib.colormaps["viridis"]
+    styles = ("-", "--", "-.", ":")
     markers = "osD^vP*"
+    n_f = len(SWEEP_FREQS_HZ)
     ax.axvspan(*PAPER_OPTIMUM_EI, color="tab:green", alpha=0.08, lw=0)
     for k, f in enumerate(SWEEP_FREQS_HZ):
         sub = [r for r in rows if r["freq_hz"] == f]
         ei = np.array([r["ei"] for r in sub])
         s = np.array([r["distance_per_step"] for r in sub]) * 1e3
         settled = np.array([r["steady_state_time"] is not None for r in sub])
-        color, m = colors[k % len(colors)], markers[k % len(markers)]
-        ax.plot(ei, s, "-", color=color, lw=1.6, marker=m, ms=6, mfc="white", label=f"{f:g} Hz")
-        ax.plot(ei[settled], s[settled], m, color=color, ms=6)
+        color, m = cmap(0.92 * k / max(n_f - 1, 1)), markers[k % len(markers)]
+        ax.plot(
+            ei,
+            s,
+            ls=styles[k % len(styles)],
+            color=color,
+            lw=1.8,
+            marker=m,
+            ms=7,
+            mfc="white",
+            label=f"{f:g} Hz",
+        )
+        ax.plot(ei[settled], s[settled], m, color=color, ms=7)
         folded = np.array([r["prbm_exceeded_fraction"] > 0.0 for r in sub])
         ax.plot(ei[folded], s[folded], "x", color="tab:red", ms=11, mew=1.6)
     ax.plot([], [], "o", color="0.3", label="filled: steady state reached")
@@ -327,9 +338,14 @@ def fig9(
         ax.plot([], [], "x", color="tab:red", ms=9, mew=1.6, label="|θ_t| > 60° (PRBM invalid)")
     handles, labels = ax.get_legend_handles_labels()
     handles.append(Patch(color="tab:green", alpha=0.15))
-    labels.append("paper's optimum EI\n(7.65e-4 … 1.81e-3)")
+    labels.append(f"paper's optimum EI\n({sci(PAPER_OPTIMUM_EI[0])} … {sci(PAPER_OPTIMUM_EI[1])})")
     ax.set_xscale("log")
-    ax.set_xlabel("flexural rigidity EI (N m²), EI = 2.83e-5 · t³")
+    ax.set_xlabel(f"flexural rigidity EI (N m²) = {sci(EI_BASE)} · t³")
+    top = ax.secondary_xaxis(
+        "top", functions=(lambda e: np.cbrt(np.maximum(e, 0.0) / EI_BASE), lambda t: EI_BASE * t**3)
+    )
+    top.set_xticks(SWEEP_THICKNESS_RATIOS, [f"{t:g}" for t in SWEEP_THICKNESS_RATIOS])
+    top.set_xlabel("pad thickness t (× the thinnest pad's; EI ∝ t³)")
     ax.set_ylabel("distance per step s (mm)")
     ax.set_ylim(bottom=0.0)
     ax.set_title(

@@ -10,7 +10,8 @@ import numpy as np
 
 from waterrunner import analysis
 from waterrunner._json import finite_or_none
-from waterrunner.paper._common import ProgressFn, sci
+from waterrunner._progress import ProgressFn
+from waterrunner.paper._common import sci
 from waterrunner.paper.ground.constants import LOW_EI, STIFF_EI, SWEEP_FREQS_HZ, sweep_ei_values
 from waterrunner.planar import PlanarResult, simulate
 
@@ -23,11 +24,10 @@ def sweep(
     eis = sweep_ei_values()
     total = len(eis) * len(SWEEP_FREQS_HZ)
     rows = []
-    done = 0
+    if progress is not None:
+        progress(0, total, "")
     for f in SWEEP_FREQS_HZ:
         for t_ratio, ei in eis:
-            if progress is not None:
-                progress(done, total, f"f = {f:g} Hz, EI = {sci(ei)} N m²")
             r = simulate(ei, f, duration=duration, friction=friction, **params)
             rows.append(
                 {
@@ -45,9 +45,8 @@ def sweep(
                     "prbm_exceeded_fraction": r.prbm_exceeded_fraction,
                 }
             )
-            done += 1
-    if progress is not None:
-        progress(done, total, "done")
+            if progress is not None:
+                progress(len(rows), total, f"f = {f:g} Hz, t = {t_ratio:g} (EI = {sci(ei)} N m²)")
     return rows
 
 

@@ -1,5 +1,6 @@
 """The ground reproduction's ``report.md``: the numbers of :mod:`waterrunner.paper.ground.numbers`
-in the prose of ``paper/templates/ground.md``."""
+in the prose of ``paper/templates/ground.md``, and the verdict of each row of its table
+(:func:`verdicts`, by the rules of :mod:`waterrunner.paper.verdict`)."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from waterrunner.paper import verdict
 from waterrunner.paper._common import PAPER_NAMED_EI, sci
 from waterrunner.paper._template import Template
 from waterrunner.paper.ground.constants import (
@@ -23,7 +25,7 @@ from waterrunner.paper.ground.constants import (
     sweep_ei_values,
 )
 
-__all__ = ["FIGURES", "render_report"]
+__all__ = ["FIGURES", "render_report", "verdicts"]
 
 #: The figures of the report, in order (keys of the files; each has its ``_csv``).
 FIGURES = ("fig4_png", "fig6_png", "fig7_png", "fig8_png", "fig9_png")
@@ -52,12 +54,16 @@ def render_report(
     friction: str,
     dt: float,
     overrides: dict[str, float],
+    verdicts: dict[str, verdict.Verdict],
 ) -> str:
     """The text of ``report.md``: ``files`` (name → path), the numbers of the Figs. 6–8 run
     (``fig``) and of the sweep (``sweep``, its ``sweep_rows``), the foot ``loop``'s extents and
-    peak speed, and the run settings of :func:`~waterrunner.paper.ground.reproduce_ground`."""
+    peak speed, the run settings of :func:`~waterrunner.paper.ground.reproduce_ground` and the
+    rows' :func:`verdicts`."""
     t = Template("ground", _SPECS)
     values = {
+        "verdict_rules": verdict.rules_section(list(verdicts.values())),
+        "v": {k: v.cell for k, v in verdicts.items()},
         "friction": friction,
         "dt": dt,
         "duration": duration,
@@ -67,7 +73,7 @@ def render_report(
         if overrides
         else t("no_overrides"),
         "paper_contact": [t("paper_contact")] if overrides.get("joint_contact") == 0.0 else [],
-        **_statements(t, fig, sweep, sweep_rows, loop, duration),
+        **_statements(t, fig, sweep, sweep_rows, loop, duration, verdicts),
         "figures": [_figure(t, files, key, fig["freq_hz"]) for key in FIGURES],
         **_sweep_tables(t, sweep, sweep_rows, duration),
         **_run(fig, peak_speed_per_hz),
@@ -82,8 +88,9 @@ def _statements(
     sweep_rows: list[dict[str, Any]],
     loop: dict[str, float],
     duration: float,
+    verdicts: dict[str, verdict.Verdict],
 ) -> dict[str, Any]:
-    """The values of the "paper statement | paper value | ours" table."""
+    """The values of the "paper statement | paper value | ours | verdict" table."""
     f = fig["freq_hz"]
     ss = fig["steady_state_time"]
     pairs = fig["pairs"]
@@ -95,6 +102,7 @@ def _statements(
         tr = sweep["trend"][f"{fr:g}"]
         return t(
             "row.trend",
+            verdict=verdicts[f"trend_{fr:g}"].cell,
             freq=fr,
             distances=", ".join(_mm(v) for v in tr["distance_per_step"]),
             ei_first=tr["ei"][0],
@@ -215,3 +223,89 @@ def _run(fig: dict[str, Any], peak_speed_per_hz: float) -> dict[str, Any]:
         "max_theta_t_1": pairs[1]["max_abs_theta_t_deg"],
         "peak_speed_per_hz": peak_speed_per_hz,
     }
+
+
+def verdicts(
+    fig: dict[str, Any],
+    sweep: dict[str, Any],
+    sweep_rows: list[dict[str, Any]],
+    loop: dict[str, float],
+) -> dict[str, verdict.Verdict]:
+    """The verdict of each row of the report's table, by its key, in the table's order: the
+    numbers of the Figs. 6–8 run (``fig``), of the sweep (``sweep`` and its ``sweep_rows``) and
+    the foot ``loop``'s extents (m)."""
+    V = verdict.Verdict
+    f = fig["freq_hz"]
+    ss = fig["steady_state_time"]
+    out = {
+        "steady_state": V(
+            f"Fig. 8: steady-state time (EI {sci(FIG_EI)}, {f:g} Hz)",
+            f"{PAPER_STEADY_STATE_S:g} s",
+            "not reached" if ss is None else f"{ss:.2f} s",
+            verdict.value(ss, PAPER_STEADY_STATE_S),
+            "value",
+        ),
+        "harmonic": V(
+            "Fig. 8: vertical motion locks to 2f",
+            f"{PAPER_Y_HARMONIC * f:g} Hz",
+            f"{fig['y_dominant_frequency_hz']:.2f} Hz",
+            verdict.value(fig["y_dominant_frequency_hz"], PAPER_Y_HARMONIC * f),
+            "value",
+        ),
+    }
+    for fr in TREND_FREQS_HZ:
+        tr = sweep["trend"][f"{fr:g}"]
+        rho = tr["spearman_rho"]
+        out[f"trend_{fr:g}"] = V(
+            f"Fig. 9: distance per step falls as EI rises ({fr:g} Hz)",
+            "monotone decrease",
+            f"falls at {tr['decreases']}/{tr['pairs']} steps, ρ = "
+            + ("—" if rho is None else f"{rho:+.2f}"),
+            verdict.trend([tr["distance_per_step"]]),
+            "trend",
+        )
+    double = sweep["double_support"]
+    holds = {k: d["low_ei"] > 0.0 and d["low_ei"] > d["stiff_ei"] for k, d in double.items()}
+    at = [k for k, h in holds.items() if h]
+    out["double_support"] = V(
+        f"Fig. 9: double support at EI {sci(LOW_EI)}, not stiffer",
+        "yes (1–7 Hz)",
+        (f"at {', '.join(at)} Hz only" if at else "at no frequency")
+        + f" ({len(at)}/{len(holds)} f)",
+        verdict.cases(holds.values()),
+        "cases",
+    )
+    pairs = fig["pairs"]
+    out["theta_ct"] = V(
+        f"Fig. 7: θ_ct < 0 in stance (EI {sci(FIG_EI)}, {f:g} Hz)",
+        "yes",
+        ", ".join(
+            "—"
+            if p["stance_fraction_theta_ct_negative"] is None
+            else f"{p['stance_fraction_theta_ct_negative']:.0%}"
+            for p in pairs
+        )
+        + " of stance (pairs 0, 1)",
+        verdict.cases((p["stance_fraction_theta_ct_negative"] or 0.0) > 0.5 for p in pairs),
+        "cases",
+    )
+    within = [r["prbm_exceeded_fraction"] == 0.0 for r in sweep_rows]
+    worst = max(r["max_abs_theta_t_deg"] for r in sweep_rows)
+    out["prbm"] = V(
+        "PRBM valid: |θ_t| ≤ 60° (docs/model.md §3)",
+        "≤ 60°",
+        f"{sum(within)}/{len(within)} sweep runs (max {worst:.0f}°)",
+        verdict.cases(within),
+        "cases",
+    )
+    for axis in ("x", "y"):
+        lo, hi = loop[f"{axis}_min"] * 1e3, loop[f"{axis}_max"] * 1e3
+        plo, phi = MODEL_LOOP[f"{axis}_min"] * 1e3, MODEL_LOOP[f"{axis}_max"] * 1e3
+        out[f"loop_{axis}"] = V(
+            f"Fig. 4: foot loop {axis} extent",
+            f"{plo:.1f} … {phi:.1f} mm",
+            f"{lo:.2f} … {hi:.2f} mm",
+            verdict.value((lo, hi), (plo, phi)),
+            "value",
+        )
+    return out

@@ -32,18 +32,17 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from waterrunner._progress import ProgressFn, progress_fn
 from waterrunner.paper._common import (
-    ProgressFn,
     invalid,
     output_dir,
     paper_overrides,
-    progress_fn,
     write_manifest,
 )
 from waterrunner.paper.stability import figures, numbers
 from waterrunner.paper.stability.constants import CLASS_COLORS, MAP_EI, MAP_FREQ_HZ, MAP_K_D
 from waterrunner.paper.stability.figures import plot_stability_map
-from waterrunner.paper.stability.report import render_report
+from waterrunner.paper.stability.report import render_report, verdicts
 from waterrunner.stability import FLOQUET_DEFAULT_DT, PAPER_PARAMS, stability_map
 
 __all__ = [
@@ -76,16 +75,18 @@ def reproduce_stability(
         transient_periods: Periods of every transient from rest.
         params: Parameter overrides on top of :data:`PAPER_PARAMS` (the paper's tip-only
             contact); ``ei`` and ``k_d`` are set by the figures.
-        progress: ``True`` for a progress line on stderr during the map, a callable
-            ``progress(done, total, label)``, or ``None``/``False``.
+        progress: ``True`` for a progress bar on stderr during the map (one step per cell,
+            with elapsed time and ETA), a callable ``progress(done, total, label)``, or
+            ``None``/``False`` (see :mod:`waterrunner._progress`).
 
     Returns:
-        A JSON-serialisable manifest: ``out_dir``, ``files`` (name → path), ``numbers``.
+        A JSON-serialisable manifest: ``out_dir``, ``files`` (name → path), ``verdicts``
+        (each row of the report's table; :mod:`waterrunner.paper.verdict`), ``numbers``.
     """
     overrides = paper_overrides({**PAPER_PARAMS, **(params or {})})
     if "k_d" in overrides:
         raise invalid("params", "params may not set k_d: the figures choose it")
-    notify = progress_fn(progress, "stability map", "cells", every=1)
+    notify = progress_fn(progress, "Fig. 13 stability map", "cells")
     dt = FLOQUET_DEFAULT_DT if dt is None else dt
     out = output_dir(out_dir)
 
@@ -111,7 +112,7 @@ def reproduce_stability(
         freq_hz,
         dt=dt,
         transient_periods=transient_periods,
-        progress=None if notify is None else (lambda done, total: notify(done, total, "")),
+        progress=notify,
         **overrides,
     )
     for key, p in plot_stability_map(out, smap, note).items():
@@ -121,7 +122,8 @@ def reproduce_stability(
     results["map"] = numbers.map_numbers(smap)
     results["paper"] = numbers.paper_numbers()
     files["report_md"] = out / "report.md"
-    text = render_report(files, results, smap, dt, overrides)
+    verdict_rows = verdicts(results, smap)
+    text = render_report(files, results, smap, dt, overrides, verdict_rows)
     files["report_md"].write_text(text, encoding="utf-8")
     files["manifest_json"] = out / "manifest.json"
     return write_manifest(
@@ -133,6 +135,7 @@ def reproduce_stability(
             "params": overrides,
             "map_axes": {"ei": list(ei), "k_d": list(k_d), "freq_hz": list(freq_hz)},
             "files": {k: v.resolve() for k, v in files.items()},
+            "verdicts": [v.to_dict() for v in verdict_rows.values()],
             "numbers": results,
         },
     )

@@ -12,7 +12,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
-from matplotlib.patches import Rectangle
+from matplotlib.patches import Patch, Rectangle
 
 from waterrunner.paper._common import save_figure, sci
 from waterrunner.paper.stability.constants import CLASS_COLORS, SECTION_COLOR_LIMIT
@@ -133,15 +133,21 @@ def _phase_panels(
             label="section index i, one per crank period "
             f"({SECTION_COLOR_LIMIT} and later: yellow)",
         )
-    axes[0, 0].legend(
+    # below the panels: a trajectory from rest fills its phase plane
+    fig.legend(
         [
             Line2D([], [], color="0.75", lw=1),
-            Line2D([], [], marker="o", ls="", color="tab:olive", mec="k"),
+            Line2D([], [], marker="o", ls="", color="0.5", mec="k"),
             Line2D([], [], marker="*", ls="", color="tab:red", ms=12, mec="k"),
         ],
-        ["trajectory", "Poincaré section X_i", "fixed point (shooting)"],
-        loc="best",
-        fontsize=8,
+        [
+            "trajectory from rest",
+            "Poincaré section X_i (colour: index i)",
+            "fixed point (shooting)",
+        ],
+        loc="outside lower center",
+        ncol=3,
+        fontsize=8.5,
     )
 
 
@@ -187,7 +193,8 @@ def _multiplier_panel(
     ax.set_xlabel("Re λ")
     ax.set_ylabel("Im λ")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="lower left", fontsize=8)
+    # below the panel: the unit circle and the multipliers fill it
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, fontsize=8)
     ax.set_title(
         f"multipliers: max|λ| ours {shooting.max_abs:.3f} (shooting on z), "
         f"{lstsq_x.max_abs:.3f} (lstsq on X);\npaper {np.abs(PAPER_MULTIPLIERS).max():.3f}",
@@ -249,7 +256,8 @@ def _map_figure(m: StabilityMap, subtitle: str) -> Figure:
     ax.set_xlabel("footpad stiffness EI (N m²)")
     ax.set_ylabel("joint damping K_d (mN m s)")
     ax.grid(True, alpha=0.3)
-    ax.legend(
+    # below the axes: inside, every corner of the grid holds a design
+    fig.legend(
         [
             Line2D([], [], marker="o", ls="", color="tab:green", mec="k", ms=10),
             Line2D([], [], marker="X", ls="", color="tab:red", mec="k", ms=9),
@@ -260,9 +268,9 @@ def _map_figure(m: StabilityMap, subtitle: str) -> Figure:
             "not stable at some f",
             "paper's Fig. 12 configuration",
         ],
-        loc="upper right",
-        fontsize=8,
-        framealpha=0.9,
+        loc="outside lower center",
+        ncol=3,
+        fontsize=8.5,
     )
     ax.set_title(
         "Fig. 13: stable (max|λ| < 1 at every running frequency) vs unstable designs\n"
@@ -279,7 +287,6 @@ def _by_frequency_figure(m: StabilityMap, subtitle: str) -> Figure:
     rows = math.ceil(n_f / cols)
     fig = Figure(figsize=(3.3 * cols + 1.0, 3.0 * rows + 0.9), layout="constrained")
     axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False)).ravel()
-    names = list(CLASS_COLORS)
     for k, f in enumerate(m.freq_hz):
         ax = axes[k]
         for i in range(m.ei.size):
@@ -300,7 +307,7 @@ def _by_frequency_figure(m: StabilityMap, subtitle: str) -> Figure:
                 ax.text(
                     i,
                     j,
-                    "—" if not math.isfinite(v) else f"{v:.2f}",
+                    "none" if not math.isfinite(v) else f"{v:.2f}",
                     ha="center",
                     va="center",
                     fontsize=7.5,
@@ -316,19 +323,17 @@ def _by_frequency_figure(m: StabilityMap, subtitle: str) -> Figure:
             ax.set_xlabel("EI (N m²)", fontsize=8)
     for ax in axes[n_f:]:
         ax.axis("off")
-    handles = [
-        Line2D([], [], marker="s", ls="", ms=10, color=CLASS_COLORS[n], alpha=0.7) for n in names
-    ]
+    present = [n for n in CLASS_COLORS if (m.classification == n).any()]
     fig.legend(
-        handles,
-        [n.replace("_", " ") for n in names],
+        [Patch(fc=CLASS_COLORS[n], alpha=0.55) for n in present],
+        [n.replace("_", " ") for n in present],
         loc="outside lower center",
-        ncol=len(names),
+        ncol=len(present),
         fontsize=8,
     )
     fig.suptitle(
-        f"Class of every cell of Fig. 13 and max|λ| of its period-T orbit (— none found); "
-        f"{subtitle}",
+        "Class of every cell of Fig. 13 and max|λ| of its period-T orbit "
+        f"(none: no period-T orbit found); {subtitle}",
         fontsize=10,
     )
     return fig

@@ -1,5 +1,7 @@
 """The stability reproduction's ``report.md``: the numbers of
-:mod:`waterrunner.paper.stability.numbers` in the prose of ``paper/templates/stability.md``."""
+:mod:`waterrunner.paper.stability.numbers` in the prose of ``paper/templates/stability.md``, and
+the verdict of each row of its table (:func:`verdicts`, by the rules of
+:mod:`waterrunner.paper.verdict`)."""
 
 from __future__ import annotations
 
@@ -9,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from waterrunner.paper import verdict
 from waterrunner.paper._common import sci
 from waterrunner.paper._template import Template
 from waterrunner.paper.stability.numbers import (
@@ -18,7 +21,12 @@ from waterrunner.paper.stability.numbers import (
 )
 from waterrunner.stability import PAPER_CONFIG, StabilityMap
 
-__all__ = ["FIGURES", "render_report"]
+__all__ = ["DEPENDENCE", "FIGURES", "ZERO_MULTIPLIER", "render_report", "verdicts"]
+
+#: "A multiplier ≈ 0" read as one with |λ| below this.
+ZERO_MULTIPLIER = 0.01
+#: "Stability depends on" an axis read as: the stable fraction changes by at least this along it.
+DEPENDENCE = 0.10
 
 #: The figures of the report, in order (keys of the files).
 FIGURES = ("fig12_png", "fig13_png", "fig13_by_frequency_png")
@@ -64,13 +72,18 @@ def render_report(
     m: StabilityMap,
     dt: float,
     overrides: dict[str, float],
+    verdicts: dict[str, verdict.Verdict],
 ) -> str:
     """The text of ``report.md``: ``files`` (name → path), the ``numbers`` of the manifest
-    (``n``), the map ``m`` and the run settings of
-    :func:`~waterrunner.paper.stability.reproduce_stability`."""
+    (``n``), the map ``m``, the run settings of
+    :func:`~waterrunner.paper.stability.reproduce_stability` and the rows' :func:`verdicts`."""
     t = Template("stability", _SPECS)
     jc = n["joint_contact_1"]
     values = {
+        "verdict_rules": verdict.rules_section(list(verdicts.values())),
+        "v": {k: v.cell for k, v in verdicts.items()},
+        "zero_multiplier": ZERO_MULTIPLIER,
+        "dependence": DEPENDENCE,
         "dt": dt,
         "overrides": ", ".join(f"`{k} = {v:g}`" for k, v in overrides.items()),
         "paper_contact": [
@@ -145,3 +158,91 @@ def _fig13_statements(t: Template, mp: dict[str, Any], m: StabilityMap) -> dict[
 
 def _figure(t: Template, files: dict[str, Path], key: str) -> str:
     return t("figure", caption=t(f"caption.{key}"), png=files[key].name)
+
+
+def verdicts(n: dict[str, Any], m: StabilityMap) -> dict[str, verdict.Verdict]:
+    """The verdict of each row of the report's table, by its key, in the table's order: the
+    ``numbers`` of the manifest (``n``) and the map ``m``."""
+    V = verdict.Verdict
+    sh, lz, paper = n["shooting"], n["lstsq_closed"], n["paper"]
+    ours, theirs = multipliers(sh), multipliers(paper)
+    spectrum, matched = verdict.spectrum(list(ours), list(theirs))
+    mp = n["map"]
+    inside = inside_unit_circle(sh, lz)
+    measured = sh["measured_settling_time"]
+    measured = None if measured is None or not math.isfinite(measured) else measured
+    fractions = {
+        name: mp[f"stable_fraction_by_{axis}"]
+        for axis, name in (("ei", "EI"), ("k_d", "K_d"), ("freq", "f"))
+    }
+    varies = {a: max(f) - min(f) >= DEPENDENCE - 1e-12 for a, f in fractions.items()}
+    classes = mp["unstable_classes"]
+    n_unstable = sum(classes.values())
+    chaotic = classes.get("chaotic", 0)
+    n_designs = m.ei.size * m.k_d.size
+    n_stable = len(mp["stable_all_frequencies"])
+    return {
+        "multipliers": V(
+            "Fig. 12: Floquet multipliers",
+            f"{len(theirs)} multipliers",
+            f"{matched}/{len(theirs)} matched (shooting on z)",
+            spectrum,
+            "spectrum",
+        ),
+        "max_abs": V(
+            "Fig. 12: max|λ|",
+            f"{paper['max_abs']:.3f}",
+            f"{sh['max_abs']:.3f}",
+            verdict.value(sh["max_abs"], paper["max_abs"]),
+            "value",
+        ),
+        "inside": V(
+            "Fig. 12: every multiplier inside the unit circle",
+            "yes",
+            "yes" if inside else "no",
+            verdict.cases([inside]),
+            "cases",
+        ),
+        "zero": V(
+            "Fig. 12: a multiplier ≈ 0",
+            "0.003",
+            f"min |λ| {np.abs(ours).min():.2g}" if ours.size else "none",
+            verdict.cases([bool(ours.size) and float(np.abs(ours).min()) < ZERO_MULTIPLIER]),
+            "cases",
+        ),
+        "settling": V(
+            "§IV-B: settling time (2 %, from rest)",
+            f"{paper['settling_time']:g} s",
+            "none" if measured is None else f"{measured:.2f} s",
+            verdict.value(measured, paper["settling_time"]),
+            "value",
+        ),
+        "converges": V(
+            "Fig. 12: converges to a limit cycle",
+            "yes",
+            sh["classification"].replace("_", " "),
+            verdict.cases([sh["classification"] == "stable_limit_cycle"]),
+            "cases",
+        ),
+        "stable_region": V(
+            "Fig. 13: designs stable at every frequency",
+            "a stable region",
+            f"{n_stable}/{n_designs} designs",
+            verdict.cases([n_stable > 0]),
+            "cases",
+        ),
+        "depends": V(
+            "Fig. 13: stability depends on EI, K_d and f",
+            "yes",
+            "varies with " + (", ".join(a for a, v in varies.items() if v) or "none"),
+            verdict.cases(varies.values()),
+            "cases",
+        ),
+        "chaotic": V(
+            "§IV-B: unstable cells mostly chaotic, not diverging",
+            "yes",
+            f"{chaotic}/{n_unstable} chaotic, {classes.get('diverged', 0)} diverged",
+            verdict.cases([2 * chaotic > n_unstable and chaotic > classes.get("diverged", 0)]),
+            "cases",
+        ),
+    }

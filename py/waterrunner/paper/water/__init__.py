@@ -42,16 +42,15 @@ from pathlib import Path
 from typing import Any
 
 from waterrunner import water
+from waterrunner._progress import ProgressFn, progress_fn
 from waterrunner.optimize import GROUND_DURATION_S, GROUND_FREQS_HZ, WATER_FREQS_HZ, footpad_cost
 from waterrunner.paper._common import (
     PAPER_GROUND_PARAMS,
     PAPER_OPTIMUM_EI,
-    ProgressFn,
     invalid,
     output_dir,
     overrides_note,
     paper_overrides,
-    progress_fn,
     write_manifest,
 )
 from waterrunner.paper.water import figures, numbers
@@ -70,7 +69,7 @@ from waterrunner.paper.water.constants import (
     weight_key,
 )
 from waterrunner.paper.water.numbers import ei_grid
-from waterrunner.paper.water.report import render_report
+from waterrunner.paper.water.report import render_report, verdicts
 from waterrunner.planar import FRICTION_MODES
 
 __all__ = [
@@ -109,11 +108,13 @@ def reproduce_water(
         friction: Ground friction law (``"regularized"`` or ``"paper"``).
         params: Parameter overrides for every run, on top of the paper's tip-only ground
             contact (``joint_contact = 0``); ``ei`` is set by the study.
-        progress: ``True`` for progress lines on stderr, or a callable
-            ``progress(done, total, label)``; ``None``/``False`` for silence.
+        progress: ``True`` for a progress bar on stderr (the Ψ sweep, then one step per EI
+            of the water runs), or a callable ``progress(done, total, label)``;
+            ``None``/``False`` for silence (see :mod:`waterrunner._progress`).
 
     Returns:
-        A JSON-serialisable manifest: ``out_dir``, ``files`` (name → path), ``numbers`` (the
+        A JSON-serialisable manifest: ``out_dir``, ``files`` (name → path), ``verdicts``
+        (each row of the report's table; :mod:`waterrunner.paper.verdict`), ``numbers`` (the
         report's computed values), ``timings`` (s) and the run settings.
 
     Raises:
@@ -132,7 +133,7 @@ def reproduce_water(
     water_duration = water._number("water_duration", water_duration, minimum=0.0, strict=True)
     if friction not in FRICTION_MODES:
         raise invalid("friction", f"friction must be one of {FRICTION_MODES}, got {friction!r}")
-    report = progress_fn(progress, "paper water", "steps", every=1)
+    report = progress_fn(progress, "paper water", "steps")
     overrides = paper_overrides(params)
     out = output_dir(out_dir)
     total = 2 + len(eis)
@@ -156,7 +157,7 @@ def reproduce_water(
     )
     timings["footpad_cost"] = time.perf_counter() - t0
     if report is not None:
-        report(1, total, f"Ψ sweep done in {timings['footpad_cost']:.1f} s; water runs ...")
+        report(1, total, f"Ψ sweep done in {timings['footpad_cost']:.1f} s")
 
     t0 = time.perf_counter()
     water_rows = numbers.water_runs(cost.ei, overrides, report, 1, total)
@@ -199,11 +200,13 @@ def reproduce_water(
         "stay_up_duration": water.MIN_FREQ_DURATION_S,
     }
     files["report_md"] = out / "report.md"
-    files["report_md"].write_text(render_report(files, cost, quoted, settings), encoding="utf-8")
+    verdict_rows = verdicts(quoted, curves)
+    text = render_report(files, cost, quoted, settings, verdict_rows)
+    files["report_md"].write_text(text, encoding="utf-8")
     timings["figures_and_report"] = time.perf_counter() - t0
     timings["total"] = time.perf_counter() - t_start
     if report is not None:
-        report(total, total, f"done in {timings['total']:.1f} s")
+        report(total, total, "stay-up checks, figures and report")
 
     files["manifest_json"] = out / "manifest.json"
     return write_manifest(
@@ -213,6 +216,7 @@ def reproduce_water(
             "out_dir": out.resolve(),
             **settings,
             "files": {k: v.resolve() for k, v in files.items()},
+            "verdicts": [v.to_dict() for v in verdict_rows.values()],
             "numbers": {
                 **quoted,
                 "psi": {weight_key(w): cost.psi_for(w) for w in WEIGHTINGS},

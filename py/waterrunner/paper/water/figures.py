@@ -226,8 +226,15 @@ def fig_water(
     ax.plot(ei, f_min, "-o", color="tab:blue", ms=5, label="ours: lowest frequency that stays up")
     none = np.isnan(f_min)
     if none.any():
+        # off the scale: a marker just inside the top edge (x in data, y in axes coordinates)
         ax.plot(
-            ei[none], np.full(none.sum(), 15.0), "v", color="tab:red", ms=8, label="sinks at 15 Hz"
+            ei[none],
+            np.full(none.sum(), 0.96),
+            "^",
+            color="tab:red",
+            ms=9,
+            transform=ax.get_xaxis_transform(),
+            label="sinks even at 15 Hz (off the scale)",
         )
     i_robot = nearest(ei, ROBOT_EI)
     if not none[i_robot]:

@@ -11,8 +11,9 @@ from typing import Any
 import numpy as np
 
 from waterrunner import water
+from waterrunner._progress import ProgressFn
 from waterrunner.optimize import FootpadCost, _psi
-from waterrunner.paper._common import PAPER_NAMED_EI, PAPER_OPTIMUM_EI, ProgressFn, invalid, sci
+from waterrunner.paper._common import PAPER_NAMED_EI, PAPER_OPTIMUM_EI, invalid, sci
 from waterrunner.paper.water.constants import (
     DEFAULT_EI_COUNT,
     EI_RANGE,

@@ -1,6 +1,7 @@
 """The water reproduction's ``report.md``: the numbers of
 :func:`~waterrunner.paper.water.numbers.report_numbers` in the prose of
-``paper/templates/water.md``."""
+``paper/templates/water.md``, and the verdict of each row of its table (:func:`verdicts`, by
+the rules of :mod:`waterrunner.paper.verdict`)."""
 
 from __future__ import annotations
 
@@ -8,8 +9,11 @@ import math
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from waterrunner import water
 from waterrunner.optimize import FootpadCost
+from waterrunner.paper import verdict
 from waterrunner.paper._common import PAPER_NAMED_EI, PAPER_OPTIMUM_EI, sci
 from waterrunner.paper._template import Template
 from waterrunner.paper.water.constants import (
@@ -27,7 +31,11 @@ from waterrunner.paper.water.constants import (
 )
 from waterrunner.paper.water.numbers import beam
 
-__all__ = ["FIGURES", "render_report"]
+__all__ = ["FIGURES", "FULL_PERCENT", "render_report", "verdicts"]
+
+#: Fig. 10's "100 %" read as above this (%), as its "≈ 0 %" is read as below
+#: :data:`~waterrunner.paper.water.constants.NEAR_ZERO_PERCENT`.
+FULL_PERCENT = 100.0 - NEAR_ZERO_PERCENT
 
 #: The figures of the report, in order (keys of the files; each has its ``_csv``).
 FIGURES = ("fig10_png", "fig11_png", "water_min_frequency_png")
@@ -55,13 +63,17 @@ def render_report(
     cost: FootpadCost,
     numbers: dict[str, Any],
     settings: dict[str, Any],
+    verdicts: dict[str, verdict.Verdict],
 ) -> str:
     """The text of ``report.md``: ``files`` (name → path), the study ``cost``, the report's
-    ``numbers`` and the run ``settings`` of :func:`~waterrunner.paper.water.reproduce_water`."""
+    ``numbers``, the run ``settings`` of :func:`~waterrunner.paper.water.reproduce_water` and
+    the rows' :func:`verdicts`."""
     t = Template("water", _SPECS)
     values = {
+        "verdict_rules": verdict.rules_section(list(verdicts.values())),
+        "v": {k: v.cell for k, v in verdicts.items()},
         **_study(t, cost, settings),
-        **_statements(t, numbers),
+        **_statements(t, numbers, verdicts),
         "figures": [_figure(t, files, key) for key in FIGURES],
         **_tables(t, files, cost, numbers),
         "curled_pads": _curled_pads(t, numbers),
@@ -105,8 +117,10 @@ def _near_min(m: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def _statements(t: Template, numbers: dict[str, Any]) -> dict[str, Any]:
-    """The values of the "paper statement | paper value | ours" table."""
+def _statements(
+    t: Template, numbers: dict[str, Any], verdicts: dict[str, verdict.Verdict]
+) -> dict[str, Any]:
+    """The values of the "paper statement | paper value | ours | verdict" table."""
     lo, hi = PAPER_OPTIMUM_EI
     plo, phi = PAPER_RUNNING_FREQS_HZ
     fr = numbers["fig10"]
@@ -125,7 +139,14 @@ def _statements(t: Template, numbers: dict[str, Any]) -> dict[str, Any]:
         below = r["freq_hz"] < plo
         expect = t("expect.sinks" if below else "expect.stays_up", paper_f_lo=plo, paper_f_hi=phi)
         got = t("got.sank", **r) if r["sank"] else t("got.stayed_up", **r)
-        return t("row.stay_up_statement", freq=r["freq_hz"], ei=r["ei"], expect=expect, got=got)
+        return t(
+            "row.stay_up_statement",
+            freq=r["freq_hz"],
+            ei=r["ei"],
+            expect=expect,
+            got=got,
+            verdict=verdicts[f"stay_up_{r['freq_hz']:g}"].cell,
+        )
 
     return {
         "minimised_rows": [
@@ -135,6 +156,7 @@ def _statements(t: Template, numbers: dict[str, Any]) -> dict[str, Any]:
                 optimum_hi=hi,
                 weights=weight_label(w),
                 flat_fraction=FLAT_FRACTION,
+                verdict=verdicts[f"minimised_{weight_key(w)}"].cell,
                 **_near_min(numbers["minimisers"][weight_key(w)]),
             )
             for w in WEIGHTINGS
@@ -147,6 +169,7 @@ def _statements(t: Template, numbers: dict[str, Any]) -> dict[str, Any]:
             v["max_reduction_at_or_above_no_reduction_ei"] for v in fr.values()
         ),
         "full_reduction_ei": PAPER_FULL_REDUCTION_EI,
+        "full_percent": FULL_PERCENT,
         "at_full_reduction_ei": numbers["fig10_eis"]["full_reduction"],
         "reductions_at_full_reduction_ei": reductions("reduction_at_full_reduction_ei"),
         "smallest_reduction": smallest,
@@ -279,3 +302,64 @@ def _curled_pads(t: Template, numbers: dict[str, Any]) -> list[str]:
             ),
         )
     ]
+
+
+def verdicts(numbers: dict[str, Any], curves: np.ndarray) -> dict[str, verdict.Verdict]:
+    """The verdict of each row of the report's table, by its key, in the table's order: the
+    report's ``numbers`` and Fig. 10's smooth ``curves`` (``[water f][rising EI]``, %)."""
+    V = verdict.Verdict
+    lo, hi = PAPER_OPTIMUM_EI
+    plo, phi = PAPER_RUNNING_FREQS_HZ
+    out = {}
+    for w in WEIGHTINGS:
+        m = numbers["minimisers"][weight_key(w)]
+        out[f"minimised_{weight_key(w)}"] = V(
+            f"Fig. 11: Ψ minimiser, weights ({w[0]:g}, {w[1]:g})",
+            f"{sci(lo)} … {sci(hi)}",
+            sci(m["ei"]),
+            verdict.in_range(m["ei"], lo, hi),
+            "range",
+        )
+    fr = numbers["fig10"]
+    largest = {k: v["max_reduction_at_or_above_no_reduction_ei"] for k, v in fr.items()}
+    smallest = {k: v["min_reduction_at_or_below_full_reduction_ei"] for k, v in fr.items()}
+    out["no_reduction"] = V(
+        f"Fig. 10: reduction ≈ 0 % for EI ≥ {sci(PAPER_NO_REDUCTION_EI)}",
+        f"< {NEAR_ZERO_PERCENT:g} %",
+        f"at most {_pct(max(largest.values()))}",
+        verdict.cases(v < NEAR_ZERO_PERCENT for v in largest.values()),
+        "cases",
+    )
+    out["full_reduction"] = V(
+        f"Fig. 10: reduction 100 % for EI ≤ {sci(PAPER_FULL_REDUCTION_EI)}",
+        f"> {FULL_PERCENT:g} %",
+        f"at least {_pct(min(smallest.values()))}",
+        verdict.cases(v > FULL_PERCENT for v in smallest.values()),
+        "cases",
+    )
+    rises = sum(bool((np.diff(c) > 0.0).any()) for c in curves)
+    out["stiffer"] = V(
+        "Fig. 10: stiffer pads lose less lift",
+        "reduction falls as EI rises",
+        f"never rises at {len(curves) - rises}/{len(curves)} f",
+        verdict.trend(list(curves)),
+        "trend",
+    )
+    f_min = numbers["robot"]["min_running_frequency_hz"]
+    out["running_freq"] = V(
+        "§III-B: running frequencies on water (lowest that stays up)",
+        f"{plo:g}–{phi:g} Hz",
+        _hz(f_min),
+        verdict.in_range(f_min, plo, phi),
+        "range",
+    )
+    for r in numbers["stay_up"]:
+        sinks = r["freq_hz"] < plo
+        out[f"stay_up_{r['freq_hz']:g}"] = V(
+            f"{r['freq_hz']:g} Hz on water, EI {sci(r['ei'])}",
+            "sinks" if sinks else "stays up",
+            "sank" if r["sank"] else "stayed up",
+            verdict.cases([bool(r["sank"]) == sinks]),
+            "cases",
+        )
+    return out
