@@ -6,16 +6,22 @@ two run it through a fresh interpreter to check the module entry points.
 
 from __future__ import annotations
 
+import argparse
 import csv
 import json
+import re
 import subprocess
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 
 import waterrunner
-from waterrunner.cli import main
+from waterrunner.cli import build_parser, main
+from waterrunner.cli.stability import _tail
+
+DOCS_MODEL = Path(__file__).resolve().parents[1] / "docs" / "model.md"
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -65,6 +71,155 @@ def test_params_table_names_every_parameter(capsys):
     assert code == 0
     names = {line.split()[0] for line in out.splitlines()[2:] if line.strip()}
     assert names == set(waterrunner.default_params())
+
+
+def _table(out: str) -> tuple[list[str], list[dict[str, str]]]:
+    """A table of :func:`waterrunner.cli._args.print_table` as its headers and rows, cut at the
+    columns its dashes line marks (cells may hold spaces)."""
+    lines = out.splitlines()
+    spans = [m.span() for m in re.finditer(r"-+", lines[1])]
+
+    def cells(line: str) -> list[str]:
+        ends = [start for start, _ in spans[1:]] + [len(line)]
+        return [line[start:end].strip() for (start, _), end in zip(spans, ends, strict=True)]
+
+    headers = cells(lines[0])
+    return headers, [dict(zip(headers, cells(x), strict=True)) for x in lines[2:] if x.strip()]
+
+
+def _docs_units() -> dict[str, str]:
+    """The unit of each parameter in docs/model.md's tables (| ... | unit | source | `name` |)."""
+    rows = re.findall(r"^\|(.*)\| `([a-z_0-9]+)` \|$", DOCS_MODEL.read_text(encoding="utf-8"), re.M)
+    return {name: [c.strip() for c in body.split("|")][-2] for body, name in rows}
+
+
+#: The parameters docs/model.md has no table row for, and their units (Table I's inertias, §9.5).
+UNITS_NOT_IN_DOCS_TABLES = {
+    "inertia_roll": "kg m²",
+    "inertia_pitch": "kg m²",
+    "inertia_yaw": "kg m²",
+    "shore_angle": "rad",
+}
+
+
+def test_params_table_has_default_unit_and_meaning_columns(capsys):
+    code, out, _ = run_cli(capsys, "params")
+    assert code == 0
+    headers, rows = _table(out)
+    assert headers == ["parameter", "default", "unit", "meaning"]
+    by_name = {r["parameter"]: r for r in rows}
+    assert set(by_name) == set(waterrunner.default_params())
+    expected = _docs_units() | UNITS_NOT_IN_DOCS_TABLES
+    assert set(expected) == set(by_name), "every parameter has a unit to check against"
+    units = {name: r["unit"] for name, r in by_name.items()}
+    assert units == expected
+    for name, r in by_name.items():
+        assert float(r["default"]) == pytest.approx(waterrunner.default_params()[name], rel=1e-5)
+        meaning = r["meaning"]
+        assert meaning.endswith("."), (name, meaning)
+        assert meaning.count("(") == meaning.count(")"), (name, meaning)  # not cut at "(Eq."
+        if units[name] != "–":
+            assert f"({units[name]})" not in meaning, (name, meaning)  # the unit moved out
+    assert by_name["c_d_star"]["meaning"].endswith("(Eq. 14: 0.707).")
+    assert by_name["pad_inertia"]["default"] == "2.5e-07" and units["pad_inertia"] == "kg m²"
+
+
+def _parsers(
+    parser: argparse.ArgumentParser, prog: str = "waterrunner"
+) -> Iterator[tuple[str, argparse.ArgumentParser]]:
+    yield prog, parser
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, sub in action.choices.items():
+                yield from _parsers(sub, f"{prog} {name}")
+
+
+def test_every_option_with_a_default_shows_it_in_the_help():
+    parsers = dict(_parsers(build_parser()))
+    assert {"waterrunner simulate", "waterrunner paper ground", "waterrunner train"} <= set(parsers)
+    missing = []
+    for prog, parser in parsers.items():
+        formatter = parser._get_formatter()
+        for action in parser._actions:
+            default = action.default
+            if (
+                not action.option_strings
+                or default is None
+                or default is argparse.SUPPRESS
+                or (isinstance(default, bool) and action.const is not None)  # store_true
+                or default == []
+            ):
+                continue
+            text = formatter._expand_help(action) if action.help else ""
+            if isinstance(default, bool):
+                value = action.option_strings[0 if default else 1]
+            elif isinstance(default, float):
+                value = f"{default:g}"
+            elif isinstance(default, int | str | Path):
+                value = str(default)
+            else:
+                value = ""  # lists: their own words ("1:12", "trot pace bound pronk")
+            if "default" not in text or value not in text:
+                missing.append(f"{prog} {action.option_strings[0]}: {text!r} (default {default!r})")
+    assert not missing, "\n".join(missing)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["paper", "ground", "--out", "X", "--quiet"],
+        ["paper", "--out", "X", "ground", "--quiet"],
+        ["paper", "--out", "X", "--quiet", "ground"],
+        ["--quiet", "paper", "ground", "--out", "X"],
+        ["paper", "--quiet", "--out", "Y", "ground", "--out", "X"],  # the last one wins
+    ],
+)
+def test_paper_options_come_before_or_after_the_part(argv):
+    args = build_parser().parse_args(argv)
+    assert (args.figure, args.out, args.quiet, args.json) == ("ground", Path("X"), True, False)
+    assert args.handler.__name__ == "_cmd_paper_ground"
+
+
+def test_json_before_the_command_is_json_after_it(capsys):
+    code, after, _ = run_cli(capsys, "params", "--json")
+    assert code == 0
+    code, before, err = run_cli(capsys, "--json", "params")
+    assert code == 0 and err == "" and before == after
+    assert json.loads(before) == pytest.approx(waterrunner.default_params())
+
+
+@pytest.mark.parametrize(
+    ("argv", "flag"),
+    [
+        (["--quiet", "simulate", "--ei", "1e-3", "--freq", "3"], "--quiet"),
+        (["--json", "train"], "--json"),
+    ],
+)
+def test_a_shared_option_the_command_does_not_take_is_refused(capsys, argv, flag):
+    code, out, err = run_cli(capsys, *argv)
+    assert_one_line_usage_error(code, err, flag)
+    assert out == ""
+
+
+def test_simulate_says_when_there_is_no_steady_state(capsys):
+    code, out, _ = run_cli(
+        capsys, "simulate", "--ei", "7.65e-4", "--freq", "3", "--duration", "0.5"
+    )
+    assert code == 0
+    line = next(x for x in out.splitlines() if x.startswith("steady_state_time "))
+    assert "not reached" in line and "never s" not in line
+
+
+def test_stability_describes_the_transients_end_in_words(capsys):
+    code, out, _ = run_cli(
+        capsys, "stability", "--ei", "1.22e-3", "--freq", "5", "--param", "joint_contact=0",
+        "--method", "lstsq",
+    )  # fmt: skip
+    assert code == 0
+    line = next(x for x in out.splitlines() if x.startswith("end of the transient"))
+    assert "repeats every crank period" in line and " T" not in line
+    assert _tail(None).startswith("does not repeat") and _tail(0).startswith("does not repeat")
+    assert _tail(2) == "repeats every 2 crank periods"
 
 
 def test_simulate_json_summaries(capsys):
@@ -174,8 +329,8 @@ FIGURES = {
 
 def test_paper_ground_writes_every_figure_and_the_report(capsys, tmp_path):
     out_dir = tmp_path / "ground"
-    code, out, err = run_cli(
-        capsys, "paper", "ground", "--out", str(out_dir), "--duration", "1.5", "--json"
+    code, out, err = run_cli(  # options before the part: the same as after it (see the parse test)
+        capsys, "--json", "paper", "--out", str(out_dir), "ground", "--duration", "1.5"
     )
     assert code == 0, err
     assert "Fig. 9 sweep: 56/56" in err  # the progress line

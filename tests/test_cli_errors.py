@@ -14,6 +14,7 @@ import pytest
 import waterrunner.cli
 from waterrunner import planar, stability, water
 from waterrunner.cli import _args, main
+from waterrunner.cli import params as params_command
 from waterrunner.cli import simulate as simulate_command
 from waterrunner.errors import InvalidParameterError
 
@@ -170,7 +171,7 @@ def test_an_out_dir_that_is_a_file_names_out(capsys, monkeypatch, tmp_path):
     assert ": error: argument --out: " in last_line(err), err
 
 
-@pytest.mark.parametrize("module", [waterrunner.cli, _args])
+@pytest.mark.parametrize("module", [waterrunner.cli, _args, params_command])
 def test_docstring_examples(module):
     result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0

@@ -49,7 +49,9 @@ def test_water_table_at_11hz_stays_up(capsys):
     code, out, err = run_cli(capsys, "water", "--ei", "1.22e-3", "--freq", "11")
     assert code == 0 and err == ""
     rows = {line.split()[0]: line.split()[1] for line in out.splitlines()[3:] if line.strip()}
-    assert rows["sank"] == "no" and rows["sank_time"] == "never"
+    assert rows["sank"] == "no"
+    sank_time = next(line for line in out.splitlines() if line.startswith("sank_time "))
+    assert "never sank" in sank_time and " s " not in sank_time  # not "never s"
     assert 0.9 < float(rows["lift_to_weight"]) < 1.1
     assert float(rows["peak_pressure"]) > 0.0
 

@@ -37,7 +37,9 @@ is :mod:`waterrunner.cli._args`. This package imports the command modules, never
 ``paper`` is a group: each paper reproduction (``ground``, ``water``, ``stability``) is one
 subcommand registered in :data:`~waterrunner.cli.paper.PAPER_COMMANDS`. Every subcommand that
 prints results takes ``--json`` (machine-readable output on stdout; progress and errors go to
-stderr).
+stderr); ``--json`` and ``--quiet`` may come before the command word too (``waterrunner --json
+params``), and ``paper``'s ``--out`` before the part (``waterrunner paper --out DIR ground``).
+Every option's help ends with its default (:class:`~waterrunner.cli._args.HelpFormatter`).
 
 Exit status: 0 on success, 2 for a bad command line or a bad value (a one-line
 ``waterrunner <cmd>: error: ...`` on stderr, as argparse does), 1 when a run fails (diverged
@@ -67,7 +69,13 @@ from waterrunner.cli import (
     stability,
     train,
 )
-from waterrunner.cli._args import PROG, UsageError
+from waterrunner.cli._args import (
+    PROG,
+    Parser,
+    UsageError,
+    add_group_options,
+    check_shared_options,
+)
 from waterrunner.cli.paper import PAPER_COMMANDS
 from waterrunner.errors import InvalidParameterError, WaterrunnerError
 
@@ -92,11 +100,12 @@ COMMANDS: tuple[Callable[[Any], None], ...] = (
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``waterrunner`` argument parser (subcommands set ``handler``)."""
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog=PROG,
         description="Simulator of the basilisk-inspired water runner robot (Park & Sitti).",
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {_core.__version__}")
+    add_group_options(parser)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for add in COMMANDS:
         add(sub)
@@ -121,6 +130,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return exc.code if isinstance(exc.code, int) else 2
     args.prog = _prog_of(args)
     try:
+        check_shared_options(args)
         return int(args.handler(args))
     except UsageError as err:
         print(f"{err.prog}: error: {err}", file=sys.stderr)

@@ -1,5 +1,6 @@
-"""What the command modules share: argument types, output, the usage error, and the step that
-calls the API and names the flag behind a bad value.
+"""What the command modules share: the parser class (every option's default in ``--help``), the
+options accepted before or after a command word, argument types, output, the usage error, and the
+step that calls the API and names the flag behind a bad value.
 
 The command modules (:mod:`waterrunner.cli.simulate`, ...) import this module; it imports none
 of them, nor the package's ``__init__``.
@@ -28,7 +29,14 @@ from waterrunner.errors import InvalidParameterError
 
 __all__ = [
     "PROG",
+    "HelpFormatter",
+    "Parser",
+    "SHARED_OPTIONS",
     "UsageError",
+    "add_group_options",
+    "add_json_option",
+    "add_quiet_option",
+    "check_shared_options",
     "add_param_option",
     "add_report_options",
     "api_errors",
@@ -45,6 +53,7 @@ __all__ = [
     "print_json",
     "print_table",
     "report",
+    "required_out",
     "seed_value",
     "usage_error",
 ]
@@ -58,6 +67,103 @@ class UsageError(Exception):
     def __init__(self, prog: str, message: str) -> None:
         super().__init__(message)
         self.prog = prog
+
+
+# --------------------------------------------------------------------------------------------
+# parsers
+
+
+class HelpFormatter(argparse.HelpFormatter):
+    """Every option's help ends with its default, unless the help already says it or the
+    option has none to show (no default, a ``store_true`` flag, an empty list)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        text, default = action.help, action.default
+        if (
+            not text
+            or "default" in text
+            or not action.option_strings
+            or default is None
+            or default is argparse.SUPPRESS
+            or (isinstance(default, bool) and action.const is not None)  # store_true / _false
+            or (isinstance(default, list | tuple) and not default)
+        ):
+            return text
+        if isinstance(default, bool):  # --x / --no-x
+            shown = action.option_strings[0 if default else 1]
+        else:
+            shown = _shown_default(default)
+        return f"{text} (default: {shown})"
+
+
+def _shown_default(value: Any) -> str:
+    """A default as the command line writes it (``%`` escaped for argparse's expansion)."""
+    if isinstance(value, list | tuple):
+        text = " ".join(_shown_default(v) for v in value)
+    elif isinstance(value, float):
+        text = f"{value:g}"
+    else:
+        text = str(value)
+    return text.replace("%", "%%")
+
+
+class Parser(argparse.ArgumentParser):
+    """The parser of ``waterrunner`` and of each command (subparsers are of the parser's own
+    class, so every command gets it): the help shows the defaults (:class:`HelpFormatter`)."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("formatter_class", HelpFormatter)
+        super().__init__(*args, **kwargs)
+
+
+#: The options a command shares with the group above it (``waterrunner``, ``waterrunner
+#: paper``), accepted before or after the command word: ``waterrunner --json simulate ...`` is
+#: ``waterrunner simulate ... --json``. A command declares them with :func:`add_json_option` /
+#: :func:`add_quiet_option` (default SUPPRESS, so that a value given to the group survives);
+#: the group gives the default. ``paper``'s ``--out`` works the same way (see
+#: :mod:`waterrunner.cli.paper`).
+SHARED_OPTIONS = ("json", "quiet")
+
+
+def _add_shared(p: argparse.ArgumentParser, dest: str, help_text: str) -> None:
+    p.add_argument(f"--{dest}", action="store_true", default=argparse.SUPPRESS, help=help_text)
+    p.set_defaults(**{f"takes_{dest}": True})
+
+
+def add_json_option(p: argparse.ArgumentParser, help_text: str) -> None:
+    """``--json`` of a command (also accepted before the command word)."""
+    _add_shared(p, "json", help_text)
+
+
+def add_quiet_option(p: argparse.ArgumentParser, help_text: str) -> None:
+    """``--quiet`` of a command (also accepted before the command word)."""
+    _add_shared(p, "quiet", help_text)
+
+
+def add_group_options(p: argparse.ArgumentParser) -> None:
+    """The group's side of :data:`SHARED_OPTIONS`: the defaults (off)."""
+    p.add_argument(
+        "--json", action="store_true", help="print results as JSON (commands that print)"
+    )
+    p.add_argument(
+        "--quiet", action="store_true", help="no progress on stderr (commands that show it)"
+    )
+
+
+def check_shared_options(args: argparse.Namespace) -> None:
+    """A shared option given before a command that does not take it is a usage error."""
+    for dest in SHARED_OPTIONS:
+        if getattr(args, dest, False) and not getattr(args, f"takes_{dest}", False):
+            raise UsageError(
+                args.prog, f"unrecognized arguments: --{dest} (not an option of this command)"
+            )
+
+
+def required_out(args: argparse.Namespace) -> Path:
+    """``--out``, given before or after the command word (see :data:`SHARED_OPTIONS`)."""
+    if getattr(args, "out", None) is None:
+        raise UsageError(args.prog, "the following arguments are required: --out")
+    return Path(args.out)
 
 
 # --------------------------------------------------------------------------------------------
@@ -195,8 +301,8 @@ def seed_value(text: str) -> int:
 def add_report_options(p: argparse.ArgumentParser, name: str) -> None:
     """``--out DIR``, ``--quiet`` and ``--json`` of a reporting command writing ``NAME.*``."""
     p.add_argument("--out", metavar="DIR", help=f"write {name}.md, {name}.json and {name}.png here")
-    p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
-    p.add_argument("--json", action="store_true", help="print everything as JSON")
+    add_quiet_option(p, "no progress bar on stderr")
+    add_json_option(p, "print everything as JSON")
 
 
 def out_dir(args: argparse.Namespace) -> Path | None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import argparse
 import csv
-from collections.abc import Callable, Container, Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -14,6 +14,7 @@ import numpy as np
 from waterrunner import _core, water
 from waterrunner.cli._args import (
     UsageError,
+    add_json_option,
     add_param_option,
     api_errors,
     finite_float,
@@ -31,35 +32,35 @@ __all__ = ["add_min_freq", "add_simulate", "add_water", "write_trajectory_csv"]
 # output
 
 
-def _print_summary(
-    title: str,
-    summary: dict[str, Any],
-    fields: Sequence[tuple[str, str, str]],
-    never: Container[str] = ("sank_time",),
-) -> None:
-    """``title`` and a table of ``fields`` (key, unit, meaning) of ``summary``; a None value
-    reads "never" for the keys in ``never``, "none" for the others."""
+#: One row of a printed summary: key, unit, meaning, and what a None value reads as.
+Field = tuple[str, str, str, str]
+
+
+def _print_summary(title: str, summary: dict[str, Any], fields: Sequence[Field]) -> None:
+    """``title`` and a table of ``fields`` of ``summary``: numbers with their unit, yes / no,
+    and a None value in the field's own words ("never sank")."""
     print(title)
     rows = []
-    for key, unit, desc in fields:
+    for key, unit, desc, if_none in fields:
         v = summary[key]
         if v is None:
-            text = "never" if key in never else "none"
+            text = if_none
         elif isinstance(v, bool):
             text = "yes" if v else "no"
         else:
-            text = str(v) if isinstance(v, int) else f"{v:.6g}"
-        rows.append((key, f"{text} {unit}".rstrip(), desc))
+            text = f"{v if isinstance(v, int) else f'{v:.6g}'} {unit}".rstrip()
+        rows.append((key, text, desc))
     print_table(rows, ("summary", "value", "meaning"))
 
 
 # --------------------------------------------------------------------------------------------
 # simulate
 
-#: API argument names → the simulate command's flags, for error messages.
 #: The damping flag's default: the core's (Table I), not retyped.
 _KD_DEFAULT = _core.default_params()["k_d"]
-_KD_HELP = f"PRBM joint damping K_d, N m s (default {_KD_DEFAULT:g})"
+_KD_HELP = "PRBM joint damping K_d, N m s"
+
+#: API argument names → the simulate command's flags, for error messages.
 
 _SIMULATE_FLAGS = {
     "ei": "--ei",
@@ -71,19 +72,24 @@ _SIMULATE_FLAGS = {
     "record_every": "--record-every",
 }
 
-#: (key, unit, description) of the summaries, in print order.
-_SUMMARY_FIELDS = (
-    ("distance_per_step", "m", "distance per step (one footfall of a pair)"),
-    ("mean_speed", "m/s", "mean forward speed"),
-    ("contact_fraction", "", "fraction of time a pair is on the ground"),
-    ("double_support_fraction", "", "fraction of time both pairs are on the ground"),
-    ("steady_state_time", "s", "time to steady state (2 % criterion)"),
-    ("window_start", "s", "start of the summary window"),
-    ("window_end", "s", "end of the summary window"),
-    ("max_abs_theta_t", "rad", "largest |theta_t|"),
-    ("prbm_exceeded_fraction", "", "fraction of steps with |theta_t| > 60 deg"),
-    ("dt", "s", "integration step used"),
-    ("steps_per_period", "", "integration steps per crank period"),
+#: The summaries, in print order.
+_SUMMARY_FIELDS: tuple[Field, ...] = (
+    ("distance_per_step", "m", "distance per step (one footfall of a pair)", "none"),
+    ("mean_speed", "m/s", "mean forward speed", "none"),
+    ("contact_fraction", "", "fraction of time a pair is on the ground", "none"),
+    ("double_support_fraction", "", "fraction of time both pairs are on the ground", "none"),
+    (
+        "steady_state_time",
+        "s",
+        "time to steady state (2 % criterion)",
+        "not reached (no steady state in the run)",
+    ),
+    ("window_start", "s", "start of the summary window", "none"),
+    ("window_end", "s", "end of the summary window", "none"),
+    ("max_abs_theta_t", "rad", "largest |theta_t|", "none"),
+    ("prbm_exceeded_fraction", "", "fraction of steps with |theta_t| > 60 deg", "none"),
+    ("dt", "s", "integration step used", "none"),
+    ("steps_per_period", "", "integration steps per crank period", "none"),
 )
 
 _CSV_COLUMNS: tuple[tuple[str, Callable[[PlanarResult], np.ndarray]], ...] = (
@@ -133,8 +139,16 @@ def add_simulate(sub: Any) -> None:
     p.add_argument(
         "--duration", type=finite_float, default=2.0, metavar="S", help="simulated time, s"
     )
-    p.add_argument("--friction", choices=FRICTION_MODES, default="regularized")
-    p.add_argument("--dt", type=finite_float, default=None, help="largest integration step, s")
+    p.add_argument(
+        "--friction", choices=FRICTION_MODES, default="regularized", help="ground friction law"
+    )
+    p.add_argument(
+        "--dt",
+        type=finite_float,
+        default=None,
+        help="largest integration step, s; the step used divides the crank period (default: "
+        f"{_core.PLANAR_DEFAULT_DT:g}, from the convergence study)",
+    )
     add_param_option(p, "override any other parameter (repeatable; see `waterrunner params`)")
     p.add_argument(
         "--record-every",
@@ -143,7 +157,7 @@ def add_simulate(sub: Any) -> None:
         metavar="N",
         help="keep every N-th step in the CSV (summaries use every step)",
     )
-    p.add_argument("--json", action="store_true", help="print the summaries as JSON")
+    add_json_option(p, "print the summaries as JSON")
     p.add_argument("--csv", metavar="FILE", help="write the trajectory to FILE")
     p.set_defaults(handler=_cmd_simulate)
 
@@ -177,7 +191,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             "dt": args.dt,
             "params": params,
         },
-        **{key: getattr(run, key) for key, _, _ in _SUMMARY_FIELDS},
+        **{key: getattr(run, key) for key, *_ in _SUMMARY_FIELDS},
         "samples": int(run.t.size),
         "params": dict(sorted(run.params.items())),
     }
@@ -192,7 +206,6 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         f"{args.duration:g} s, {args.friction} friction",
         summary,
         _SUMMARY_FIELDS,
-        never={key for key, _, _ in _SUMMARY_FIELDS},
     )
     if args.csv:
         print(f"trajectory: {summary['csv']} ({summary['samples']} rows)")
@@ -204,17 +217,17 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 _WATER_FLAGS = {k: _SIMULATE_FLAGS[k] for k in ("ei", "freq_hz", "k_d", "duration")}
 
-#: (key, unit, description) of the water summary, in print order.
-_WATER_FIELDS = (
-    ("sank", "", "whether the body met the water (the run ends there)"),
-    ("sank_time", "s", "when it did"),
-    ("lift_to_weight", "", "mean water lift on the legs / weight M g, steady window"),
-    ("mean_lift", "N", "mean water lift on the legs, steady window"),
-    ("peak_pressure", "Pa", "largest pad pressure D (Eq. 14) in the window"),
-    ("window_start", "s", "start of the summary window"),
-    ("window_end", "s", "end of the summary window"),
-    ("max_abs_theta_t", "rad", "largest |theta_t|"),
-    ("dt", "s", "integration step used"),
+#: The water summary, in print order.
+_WATER_FIELDS: tuple[Field, ...] = (
+    ("sank", "", "whether the body met the water (the run ends there)", "none"),
+    ("sank_time", "s", "when it did", "never sank"),
+    ("lift_to_weight", "", "mean water lift on the legs / weight M g, steady window", "none"),
+    ("mean_lift", "N", "mean water lift on the legs, steady window", "none"),
+    ("peak_pressure", "Pa", "largest pad pressure D (Eq. 14) in the window", "none"),
+    ("window_start", "s", "start of the summary window", "none"),
+    ("window_end", "s", "end of the summary window", "none"),
+    ("max_abs_theta_t", "rad", "largest |theta_t|", "none"),
+    ("dt", "s", "integration step used", "none"),
 )
 
 
@@ -233,7 +246,7 @@ def add_water(sub: Any) -> None:
         "--duration", type=finite_float, default=3.0, metavar="S", help="simulated time, s"
     )
     add_param_option(p, "override any other parameter (repeatable; see `waterrunner params`)")
-    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    add_json_option(p, "print the summary as JSON")
     p.set_defaults(handler=_cmd_water)
 
 
@@ -303,20 +316,23 @@ def add_min_freq(sub: Any) -> None:
         "--ei",
         type=finite_float,
         default=None,
-        help="pad flexural rigidity, N m^2 (default: the default parameter, 1.22e-3)",
+        help="pad flexural rigidity, N m^2 (default: the parameter's, "
+        f"{_core.default_params()['ei']:g})",
     )
-    p.add_argument("--lo", type=finite_float, default=1.0, metavar="HZ", help="bracket low end")
-    p.add_argument("--hi", type=finite_float, default=15.0, metavar="HZ", help="bracket top")
+    p.add_argument(
+        "--lo", type=finite_float, default=1.0, metavar="HZ", help="bracket's low end, Hz"
+    )
+    p.add_argument("--hi", type=finite_float, default=15.0, metavar="HZ", help="bracket's top, Hz")
     p.add_argument("--tol", type=finite_float, default=0.1, metavar="HZ", help="tolerance, Hz")
     p.add_argument(
         "--duration",
         type=finite_float,
-        default=3.0,
+        default=water.MIN_FREQ_DURATION_S,
         metavar="S",
-        help="how long the robot must stay up, s (default: 3)",
+        help="how long the robot must stay up, s",
     )
     add_param_option(p, "override any other parameter (repeatable)")
-    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    add_json_option(p, "print the result as JSON")
     p.set_defaults(handler=_cmd_min_freq)
 
 

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -28,7 +27,9 @@ import numpy as np
 from waterrunner import _core
 from waterrunner.cli._args import (
     UsageError,
+    add_json_option,
     add_param_option,
+    add_quiet_option,
     api_errors,
     axis_values,
     finite_float,
@@ -60,7 +61,10 @@ def _common(p: argparse.ArgumentParser) -> None:
         "--method", choices=METHODS, default="shooting", help="estimator (default: shooting)"
     )
     p.add_argument(
-        "--dt", type=finite_float, default=None, help="integration step, s (default 5e-5)"
+        "--dt",
+        type=finite_float,
+        default=None,
+        help=f"integration step, s (default: {_core.FLOQUET_DEFAULT_DT:g}, the Floquet step)",
     )
     p.add_argument(
         "--periods",
@@ -72,6 +76,15 @@ def _common(p: argparse.ArgumentParser) -> None:
     add_param_option(
         p, "override a parameter (repeatable), e.g. joint_contact=0 for the paper's contact"
     )
+
+
+def _tail(period: int | None) -> str:
+    """The transient's tail in words: how many crank periods it takes to repeat."""
+    if not period:
+        return "does not repeat within the transient"
+    if period == 1:
+        return "repeats every crank period (settled)"
+    return f"repeats every {period} crank periods"
 
 
 def _fmt(v: float | None, spec: str = ".4g", unit: str = "") -> str:
@@ -129,9 +142,11 @@ def add_stability(sub: Any) -> None:
     )
     p.add_argument("--state", choices=STATES, default="closed", help="lstsq coordinates")
     p.add_argument("--samples", choices=SAMPLES, default="perturbed", help="lstsq samples")
-    p.add_argument("--friction", choices=FRICTION_MODES, default="regularized")
+    p.add_argument(
+        "--friction", choices=FRICTION_MODES, default="regularized", help="ground friction law"
+    )
     _common(p)
-    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    add_json_option(p, "print the result as JSON")
     p.set_defaults(handler=_cmd_stability)
 
 
@@ -224,7 +239,7 @@ def _cmd_stability(args: argparse.Namespace) -> int:
         ("settling time from max|lambda|", _fmt(r.settling_time, ".3f", " s")),
         ("settling time measured from rest", _fmt(r.measured_settling_time, ".3f", " s")),
         ("  ... from a perturbation", _fmt(r.perturbed_settling_time, ".3f", " s")),
-        ("transient tail period", _fmt(r.tail_period, "d", " T")),
+        ("end of the transient from rest", _tail(r.tail_period)),
     ]
     if r.method == "lstsq":
         summary.append(("condition number", _fmt(r.condition, ".3g")))
@@ -277,34 +292,14 @@ def add_stability_map(sub: Any) -> None:
     )
     _common(p)
     p.add_argument("--out", type=Path, metavar="DIR", help="write the plot and CSV here")
-    p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
-    p.add_argument("--json", action="store_true", help="print every cell as JSON")
+    add_quiet_option(p, "no progress bar on stderr")
+    add_json_option(p, "print every cell as JSON")
     p.set_defaults(handler=_cmd_stability_map)
-
-
-def _progress(quiet: bool) -> Any:
-    if quiet:
-        return None
-    tty = bool(getattr(sys.stderr, "isatty", lambda: False)())
-    width = 30
-
-    def report(done: int, total: int) -> None:
-        filled = int(width * done / max(total, 1))
-        bar = "#" * filled + "-" * (width - filled)
-        line = f"stability-map [{bar}] {done}/{total} cells"
-        if tty:
-            sys.stderr.write("\r" + line + ("\n" if done >= total else ""))
-        else:
-            sys.stderr.write(line + "\n")
-        sys.stderr.flush()
-
-    return report
 
 
 def _cmd_stability_map(args: argparse.Namespace) -> int:
     params = overrides(args, ("ei", "k_d"))
     ei, kd, freq = (axis_values(g) for g in (args.ei, args.kd, args.freq))
-    report = _progress(args.quiet)
     with api_errors(args, _FLAGS, params):
         m = stability_map(
             ei,
@@ -313,7 +308,7 @@ def _cmd_stability_map(args: argparse.Namespace) -> int:
             args.method,
             dt=args.dt,
             transient_periods=args.periods,
-            progress=report,
+            progress=not args.quiet,
             **params,
         )
     files: dict[str, str] = {}
