@@ -23,13 +23,16 @@ $(VENV)/.installed: $(BIN)/activate pyproject.toml $(RUST_SOURCES)
 
 # The paper report, then the shipped policy: one mixed-terrain episode recorded, evaluated
 # against the fixed-gait baselines on the 100 held-out seeds with its Floquet stability, and a
-# summary table. The baselines are searched over trot and bound at 8-12 Hz, where the whole
-# grid's best gaits lie on these seeds (bound@10; switching bound@10 / trot@12): the whole grid
-# (drop --gaits and --freqs) takes ~6 min more on 2 cores and picks the same.
+# summary table; last, the paper's verdict table. The baselines are searched over trot and
+# bound at 8-12 Hz, where the whole grid's best gaits lie on these seeds (bound@10; switching
+# bound@10 / trot@12): the whole grid (drop --gaits and --freqs) takes ~6 min more on 2 cores
+# and picks the same.
 demo: $(VENV)/.installed
 	$(BIN)/waterrunner paper --out $(OUT)
 	$(BIN)/waterrunner record --policy pretrained --terrain mixed --seed 1000000 --out $(OUT)/episode.rrd
 	$(BIN)/waterrunner evaluate --policy pretrained --gaits trot bound --freqs 8:12 --stability --summary --quiet --out $(OUT)/pretrained
+	@echo; echo "What the paper's statements came to ($(OUT)/verdicts.md has the rules):"
+	@sed -n '/^| part/,$$p' $(OUT)/verdicts.md
 
 test: lint test-rust test-python
 

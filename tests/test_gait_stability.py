@@ -65,6 +65,23 @@ def test_a_feedback_loop_is_fitted_with_its_command():
     assert 6.0 < r.freq_hz < 9.0
 
 
+def test_a_loop_that_tips_over_is_diverged_not_an_error():
+    # FL, FR and HL in phase at 12 Hz with HR half a turn behind: the robot tips over on ground
+    # within 2 s of the first held-out seed, before the transient is over.
+    def tipping(obs):
+        return np.tile(np.array([1.0, 0.0, 0.0, 1.0], np.float32), (obs.shape[0], 1))
+
+    r = gait_floquet(tipping, "ground", duration_s=6.0, settle_s=2.0)
+    c = r.closed_loop
+    assert (c.classification, c.end, c.multipliers.size) == ("diverged", "flipped", 0)
+    assert not r.stable and c.commands.shape[0] < 120
+    assert r.freq_hz == pytest.approx(12.0)  # the held command: the run's mean
+    assert "the robot flipped at" in r.markdown()
+    summary = r.summary()
+    assert summary["closed_loop"]["end"] == "flipped" and not summary["stable"]
+    json.dumps(summary, allow_nan=False)  # finite or None, never NaN
+
+
 def test_the_command_reports_both_estimates(capsys):
     argv = ["stability", "--policy", "pronk@3", "--terrain", "ground", "--duration", "12"]
     assert main([*argv, "--settle", "4", "--json"]) == 0

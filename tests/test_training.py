@@ -173,9 +173,9 @@ def test_the_policy_normalises_then_acts_deterministically(run_dir):
     loaded = load_learned_policy(run_dir)
     policy = loaded.policy
     obs, _ = WaterRunnerVectorEnv(3).reset(seed=runs.EVAL_SEED)
-    expected, _ = policy.model.predict(  # type: ignore[attr-defined]
-        policy.normalizer.normalize_obs(obs),  # type: ignore[attr-defined]
-        deterministic=True,
+    normalised = policy.normalizer.normalize_obs(obs)  # type: ignore[attr-defined]
+    expected = np.concatenate(  # row by row, as the policy computes them
+        [policy.model.predict(row[None], deterministic=True)[0] for row in normalised]  # type: ignore[attr-defined]
     )
     np.testing.assert_array_equal(policy(obs), expected)
     raw, _ = policy.model.predict(obs, deterministic=True)  # type: ignore[attr-defined]

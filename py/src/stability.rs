@@ -9,6 +9,7 @@ use numpy::{Complex64, IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 fn params_from(overrides: HashMap<String, f64>) -> PyResult<Params> {
     let mut p = Params::default();
@@ -179,8 +180,14 @@ pub fn floquet_oscillator<'py>(
 
 /// The stability map over `ei` × `k_d` × `freq_hz`; per-cell arrays are flat in the order EI
 /// (outer), K_d, frequency (inner). Missing values are NaN (settling times) or 0 (tail period).
+///
+/// The cells run on rayon in a worker thread while the calling thread waits without the GIL;
+/// every 0.1 s and when the map ends it takes the GIL to check for signals (Ctrl-C) and to call
+/// `progress(done, total)` once per cell finished since (first with 0). A signal or an
+/// exception from `progress` stops the map: the cells not yet started are skipped, and the
+/// error is raised once the running ones have finished.
 #[pyfunction]
-#[pyo3(signature = (params, friction, ei, k_d, freq_hz, dt_s, method, coords, samples, options))]
+#[pyo3(signature = (params, friction, ei, k_d, freq_hz, dt_s, method, coords, samples, options, progress=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn stability_map<'py>(
     py: Python<'py>,
@@ -194,12 +201,58 @@ pub fn stability_map<'py>(
     coords: &str,
     samples: &str,
     options: HashMap<String, f64>,
+    progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    use env_core::analysis::stability_map::{stability_map_watched, MapProgress};
     let base = params_from(params)?;
     let friction: FrictionMode = crate::errors::friction_mode(friction)?;
     let options = options_from(method, coords, samples, options)?;
     let spec = MapSpec { base, friction, ei, k_d, freq_hz, dt_s, options };
-    let map = py.detach(move || env_core::analysis::stability_map::stability_map(&spec)).py_err()?;
+    let total = spec.ei.len() * spec.k_d.len() * spec.freq_hz.len();
+    let watch = MapProgress::default();
+    let (map, raised) = py.detach(|| {
+        let caller = std::thread::current();
+        let ended = AtomicBool::new(false);
+        std::thread::scope(|s| {
+            let worker = s.spawn(|| {
+                let map = stability_map_watched(&spec, &watch);
+                ended.store(true, Ordering::Release);
+                caller.unpark();
+                map
+            });
+            let mut next = 0; // the next count to report
+            let mut raised: Option<PyErr> = None;
+            loop {
+                let finished = ended.load(Ordering::Acquire) || worker.is_finished();
+                if raised.is_none() {
+                    let done = watch.done();
+                    let call = Python::attach(|py| -> PyResult<()> {
+                        py.check_signals()?;
+                        if let Some(f) = &progress {
+                            for n in next..=done {
+                                f.bind(py).call1((n, total))?;
+                            }
+                        }
+                        Ok(())
+                    });
+                    next = done + 1;
+                    if let Err(e) = call {
+                        watch.stop();
+                        raised = Some(e);
+                    }
+                }
+                if finished {
+                    break;
+                }
+                std::thread::park_timeout(std::time::Duration::from_millis(100));
+            }
+            (worker.join().unwrap_or_else(|e| std::panic::resume_unwind(e)), raised)
+        })
+    });
+    if let Some(e) = raised {
+        return Err(e);
+    }
+    let map = map.py_err()?.expect("only an error stops the map");
     let width = map.cells.iter().map(|c| c.multipliers.len()).max().unwrap_or(0);
     let nan = Complex64::new(f64::NAN, f64::NAN);
     let mut lambda = Vec::with_capacity(map.cells.len() * width);
@@ -341,16 +394,20 @@ pub fn floquet_gait<'py>(
         let skip = run.times.iter().take_while(|&&t| t < settle_s).count();
         let settle_steps = (settle_s / env.config().control_dt).ceil() as usize;
         let fit = fit_closed_loop(&run, skip, 1e-9)?;
-        let command = settled_command(run.commands.get(settle_steps..).unwrap_or(&[])).ok_or_else(|| {
-            ModelError::InvalidOption {
-                name: "control_steps".into(),
-                value: control_steps as f64,
-                reason: "the episode ended before settle_s".into(),
-            }
+        // A loop that tipped over or sank within the transient has no settled command: its
+        // verdict is `diverged` (fit_closed_loop), and the held command is the run's mean.
+        let settled = run.commands.get(settle_steps..).filter(|c| !c.is_empty()).unwrap_or(&run.commands);
+        let command = settled_command(settled).ok_or_else(|| ModelError::InvalidOption {
+            name: "control_steps".into(),
+            value: control_steps as f64,
+            reason: "the closed loop ran no control step".into(),
         })?;
-        let last = run.sections.last().expect("fit_closed_loop needs sections");
-        let start = (&last[..GAIT_DIM], run.last_cavities);
-        let system = GaitPoincare::new(env.base_model().clone(), surface, command, dt_s, Some(start))?;
+        // The held command starts from the loop's last section, unless the loop left its gait
+        // (tipped over, sank): then from the upright start.
+        let start = (fit.classification != Classification::Diverged)
+            .then(|| run.sections.last().map(|z| (&z[..GAIT_DIM], run.last_cavities)))
+            .flatten();
+        let system = GaitPoincare::new(env.base_model().clone(), surface, command, dt_s, start)?;
         let shooting = analyse(&system, &gait_options(Method::Shooting))?;
         let lstsq = analyse(&system, &gait_options(Method::Lstsq))?;
         Ok::<_, ModelError>((run, fit, command, shooting, lstsq, system.dt(), system.steps_per_period()))

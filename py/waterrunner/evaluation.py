@@ -38,6 +38,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 
 from waterrunner import _core, runs
+from waterrunner._progress import ProgressFn
 from waterrunner.baselines import (
     BaselineResult,
     SurfaceSwitching,
@@ -88,7 +89,9 @@ Policy = Callable[[np.ndarray], np.ndarray]
 class Sb3Policy:
     """An SB3 model as a batch policy: observations ``(N, 47)`` normalised with
     ``normalizer``'s statistics (a ``VecNormalize``; ``normalize_obs`` reads them and never
-    updates them), then the model's deterministic action ``(N, 4)``."""
+    updates them), then the model's deterministic action ``(N, 4)``, each row computed alone
+    so that it does not depend on the batch: a seed's episode is the same whatever ran beside
+    it, in training's evaluations and in ``waterrunner evaluate``."""
 
     def __init__(self, model: Any, normalizer: Any | None = None, name: str = "model") -> None:
         self.model = model
@@ -96,11 +99,26 @@ class Sb3Policy:
         self.__name__ = name
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
+        import torch
+
         x = np.asarray(obs, dtype=np.float32)
+        if x.ndim == 1:  # one observation: one action, as predict() gives
+            return self(x[None])[0]
         if self.normalizer is not None:
             x = self.normalizer.normalize_obs(x)
-        action, _ = self.model.predict(x, deterministic=True)
-        return np.asarray(action, dtype=np.float32)
+        # One row at a time: torch's batched matmul rounds the last bit differently with the
+        # batch size, and a 20 s closed loop over chaotic contacts turns that into a different
+        # episode, so a seed's outcome would depend on how many episodes ran beside it. A row
+        # is always the same kernel (~0.1 ms each; predict() costs 4x that in checks).
+        policy = self.model.policy
+        out = np.empty((x.shape[0], *self.model.action_space.shape), dtype=np.float32)
+        with torch.no_grad():
+            for i in range(x.shape[0]):
+                row = torch.as_tensor(x[i : i + 1], device=policy.device)
+                out[i] = policy._predict(row, deterministic=True).cpu().numpy()[0]
+        if policy.squash_output:  # SAC: tanh's [-1, 1] to the action space, as predict() does
+            out = policy.unscale_action(out).astype(np.float32)
+        return np.clip(out, self.model.action_space.low, self.model.action_space.high)
 
 
 def _env_spaces(env_kwargs: Mapping[str, Any]) -> tuple[Any, Any]:
@@ -701,7 +719,7 @@ def compare(
     switching: SurfaceSwitching | None = None,
     max_episode_steps: int | None = None,
     num_threads: int | None = None,
-    progress: bool = False,
+    progress: bool | ProgressFn | None = False,
     trace_episodes: int = TRACE_EPISODES,
 ) -> Comparison:
     """Evaluate ``loaded`` and the baselines on the same ``episodes`` episodes (see the module
@@ -712,7 +730,9 @@ def compare(
         max_episode_steps: None: the run's time limit, else the registered 400.
         best, switching: The baselines; None: searched with :func:`~waterrunner.baselines.grid`
             over ``gaits`` × ``freqs`` on these seeds (on ``terrain``, ground and water).
-        progress: A progress bar for the grid on stderr.
+        progress: The baseline search's progress: ``True`` for a bar on stderr (per grid
+            cell, with elapsed time and ETA), a callable ``progress(done, total, label)`` or
+            ``None``/``False`` (see :mod:`waterrunner._progress`).
         trace_episodes: Episodes traced along the track for :func:`plot_comparison`.
     """
     kwargs = runs.episode_kwargs(loaded.env_kwargs)

@@ -137,7 +137,7 @@ class GaitStability:
             }
 
         closed = est(self.closed_loop) | {
-            "relative_residual": self.closed_loop.relative_residual,
+            "relative_residual": _finite(self.closed_loop.relative_residual),
             "pairs": self.closed_loop.pairs,
             "growth": _finite(self.closed_loop.growth),
             "end": self.closed_loop.end,
@@ -174,14 +174,20 @@ class GaitStability:
                 "closed loop, least squares",
                 c.classification.replace("_", " "),
                 _fmt(c.max_abs),
-                f"residual {c.relative_residual:.2f}, {c.pairs} pairs, growth {c.growth:.2f}",
+                f"the robot {c.end} at {c.times[-1] if c.times.size else 0.0:.1f} s"
+                if c.end
+                else f"residual {c.relative_residual:.2f}, {c.pairs} pairs, growth {c.growth:.2f}",
             ),
             (
                 "held command, shooting",
                 s.classification.replace("_", " "),
                 _fmt(s.max_abs),
-                f"Newton residual {_fmt(s.residual, '.1e')}, Jacobian change with a 10x step "
-                f"{_fmt(s.fd_sensitivity, '.2f')}",
+                f"Newton residual {_fmt(s.residual, '.1e')}"
+                + (
+                    f", Jacobian change with a 10x step {s.fd_sensitivity:.2f}"
+                    if s.fd_sensitivity is not None
+                    else ", no orbit found"
+                ),
             ),
             (
                 "held command, least squares",
@@ -326,7 +332,8 @@ def gait_floquet(
         times=closed["times"],
         commands=closed["commands"],
         end=closed["end"],
-        speed=distance / (steps * control_dt),
+        # over the steps it ran (a loop that tipped over ran fewer than asked)
+        speed=distance / (len(closed["commands"]) * control_dt),
         cot=float(closed["energy"]) / (mass * G * distance) if distance > 0 else math.inf,
     )
     held = raw["held"]

@@ -41,6 +41,6 @@ WaterRunner-v0:
   # (0.15 learned to fail early); tracks start on water one time in four, the beach slopes
   # 5-20 deg, the pads' EI spans Fig. 13's range.
   env_kwargs:
-    reward: {"alive": 0.1, "success": 20.0, "failure": 50.0, "progress": 5.0, "action_rate": 2.5, "energy": 0.1}
+    reward: {"alive": 0.1, "success": 20.0, "failure": 50.0, "progress": 5.0, "action_rate": 3.5, "energy": 0.1}
     mixed_track: {"water_first": 0.25}
     randomization: {"ei": [7.65e-4, 1.81e-3], "shore_angle": [0.0873, 0.349]}

@@ -26,8 +26,14 @@ pub fn eigenvalues(j: &DMatrix<Real>) -> Result<Vec<Complex<Real>>, ModelError> 
     if j.iter().any(|v| !v.is_finite()) {
         return Err(ModelError::Unsupported("the Jacobian has non-finite entries".into()));
     }
-    let schur = balanced(j)
-        .try_schur(Real::EPSILON, 10_000)
+    // nalgebra's QR iteration can stall for 10⁴ iterations when a subdiagonal entry must fall
+    // below ε times its neighbours (it does on some gait Jacobians that LAPACK handles):
+    // retry with deflation thresholds up to 2²⁰ ε ≈ 2e-10, still far below the fits' own
+    // accuracy (their residuals are 1e-3 and more).
+    let b = balanced(j);
+    let schur = [0, 6, 12, 20]
+        .iter()
+        .find_map(|&p| b.clone().try_schur(Real::EPSILON * Real::from(1u32 << p), 10_000))
         .ok_or_else(|| ModelError::Unsupported("the eigenvalue iteration did not converge".into()))?;
     let mut lambda: Vec<Complex<Real>> = schur.complex_eigenvalues().iter().copied().collect();
     lambda.sort_by(|a, b| b.norm().total_cmp(&a.norm()).then(b.im.total_cmp(&a.im)));
@@ -404,6 +410,25 @@ mod tests {
         let l = eigenvalues(&j).unwrap();
         assert!((l[0].norm() - 0.9).abs() < 1e-12 && (l[0].im - 0.9 * 0.3f64.sin()).abs() < 1e-12, "{l:?}");
         assert!((l[2].re - 0.5).abs() < 1e-12);
+    }
+
+    /// A 25-dimensional gait Jacobian (the held-command least squares of a 12 Hz gait that
+    /// tips the robot over, rows of `testdata/stalled_schur.txt`, already balanced) on which
+    /// nalgebra's QR iteration stalls at deflation thresholds up to 2¹² ε: the retry finds
+    /// LAPACK's (NumPy's) spectrum.
+    #[test]
+    fn eigenvalues_when_the_qr_iteration_stalls_at_epsilon() {
+        let rows: Vec<Real> = include_str!("testdata/stalled_schur.txt")
+            .split_whitespace()
+            .map(|v| v.parse().unwrap())
+            .collect();
+        let j = DMatrix::from_row_slice(25, 25, &rows);
+        assert!(j.clone().try_schur(4096.0 * Real::EPSILON, 10_000).is_none(), "the case must stall");
+        let l = eigenvalues(&j).unwrap();
+        let numpy = [1.321103699559, 1.151844500423, 1.001806095280];
+        for (got, want) in l.iter().zip(numpy) {
+            assert!((got.norm() - want).abs() < 1e-9, "{l:?}");
+        }
     }
 
     #[test]

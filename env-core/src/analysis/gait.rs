@@ -449,9 +449,24 @@ pub const SETTLED_SPREAD: Real = 1e-2;
 /// Fit the sections of `run` after the first `skip` (the transient from the reset). Needs more
 /// pairs than [`LOOP_DIM`] + 1, unless the sections sit on one orbit ([`SETTLED_SPREAD`]): then
 /// the loop is a stable limit cycle whose multipliers cannot be fitted (nothing varies), and
-/// none are given.
+/// none are given. A run that ended by tipping over, sinking or diverging left its gait: it is
+/// [`Classification::Diverged`], without multipliers, however regular its sections were before.
 pub fn fit_closed_loop(run: &ClosedLoopRun, skip: usize, rcond: Real) -> Result<ClosedLoopFit, ModelError> {
     let samples = run.sections.get(skip..).unwrap_or(&[]).to_vec();
+    if matches!(run.end, Some(EpisodeEnd::Flipped | EpisodeEnd::Sank | EpisodeEnd::Diverged)) {
+        return Ok(ClosedLoopFit {
+            classification: Classification::Diverged,
+            multipliers: Vec::new(),
+            max_abs: Real::NAN,
+            fixed_point: samples.last().or(run.sections.last()).cloned().unwrap_or_default(),
+            jacobian: DMatrix::zeros(LOOP_DIM, LOOP_DIM),
+            condition: Real::INFINITY,
+            rank: 0,
+            relative_residual: Real::NAN,
+            pairs: samples.len().saturating_sub(1),
+            growth: Real::INFINITY,
+        });
+    }
     let scale = loop_scale();
     let spread = (0..LOOP_DIM)
         .map(|c| {
@@ -623,6 +638,13 @@ mod tests {
         .unwrap();
         let fit = fit_closed_loop(&long, 30, 1e-9).unwrap();
         assert!(fit.classification.is_stable() && fit.multipliers.is_empty(), "{fit:?}");
+        // The same sections from a loop that then tipped over: it left its gait.
+        let tipped = ClosedLoopRun { end: Some(EpisodeEnd::Flipped), ..long.clone() };
+        let fit = fit_closed_loop(&tipped, 30, 1e-9).unwrap();
+        assert_eq!((fit.classification, fit.multipliers.len()), (Classification::Diverged, 0));
+        assert_eq!(fit.pairs, long.sections.len() - 31);
+        let timed_out = ClosedLoopRun { end: Some(EpisodeEnd::Truncated), ..long.clone() };
+        assert!(fit_closed_loop(&timed_out, 30, 1e-9).unwrap().classification.is_stable());
         let settled = settled_command(&run.commands).unwrap();
         assert!((settled.freq_hz - 3.0).abs() < 1e-6 && settled.offsets.iter().all(|o| o.abs() < 1e-12));
 

@@ -6,8 +6,8 @@ seed: 1
 timesteps: 3000000
 num_envs: 16
 training_seeds: [1, 16]
-out: "/tmp/runs/H"
-run_dir: "/tmp/runs/H/WaterRunner-v0__ppo__1__20261215-231730"
+out: "/tmp/runs/I"
+run_dir: "/tmp/runs/I/WaterRunner-v0__ppo__1__20261216-000952"
 hyperparams_file: "/work/main/training/hyperparams/ppo.yml"
 hyperparam_overrides: {}
 policy: "MlpPolicy"
@@ -39,7 +39,7 @@ env_kwargs:
     success: 20.0
     failure: 50.0
     progress: 5.0
-    action_rate: 2.5
+    action_rate: 3.5
     energy: 0.1
   mixed_track:
     water_first: 0.25
@@ -77,7 +77,7 @@ env_config:
     success: 20.0
     failure: 50.0
     progress: 5.0
-    action_rate: 2.5
+    action_rate: 3.5
   termination:
     max_roll: 1.0471975511965976
     max_pitch: 1.0471975511965976
@@ -180,4 +180,4 @@ versions:
   gymnasium: "1.4.0"
   numpy: "2.4.6"
   python: "3.11.7"
-started: "2026-12-15T23:17:31+0000"
+started: "2026-12-16T00:09:54+0000"
