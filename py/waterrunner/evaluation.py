@@ -593,8 +593,10 @@ class Comparison:
         for terrain, g in (stability or {}).items():
             verdict = "Floquet-stable" if g["stable"] else "not shown Floquet-stable"
             verdict += "" if g["held_stable"] else "; held without feedback it is not"
+            end = g["closed_loop"].get("end")
+            verdict += f"; the closed loop {end}" if end else ""
             maxima = ", ".join(
-                f"{label} {'–' if g[key]['max_abs'] is None else format(g[key]['max_abs'], '.2f')}"
+                f"{label} {'–' if g[key]['max_abs'] is None else format(g[key]['max_abs'], '.3f')}"
                 for key, label in (
                     ("closed_loop", "closed loop"),
                     ("held_shooting", "shooting"),
