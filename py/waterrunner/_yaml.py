@@ -1,6 +1,6 @@
 """The YAML of the training files (``training/hyperparams/*.yml``, a run's ``config.yml``),
-without a YAML library: none of the package's dependencies brings one, and PyYAML is used
-when it happens to be installed.
+without a YAML library: none of the package's dependencies brings one, and the files must read
+the same whether or not PyYAML happens to be installed.
 
 The subset read and written here is what those files need, and every file in it is also
 plain YAML (PyYAML and any other reader agree on it):
@@ -182,19 +182,13 @@ def _pure_loads(text: str, source: str) -> Any:
 
 
 def loads(text: str, source: str = "<yaml>") -> Any:
-    """Parse ``text`` (PyYAML's ``safe_load`` when installed, else the subset above).
+    """Parse ``text``, the subset above, whatever else is installed (PyYAML, which Ray brings,
+    would read a key ``off:`` as ``False``: a file must not change meaning with the install).
 
     Raises:
-        YamlError: naming ``source`` and the line, for text outside the subset or bad YAML.
+        YamlError: naming ``source`` and the line, for text outside the subset.
     """
-    try:
-        import yaml  # type: ignore[import-untyped]
-    except ImportError:
-        return _pure_loads(text, source)
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError as err:
-        raise YamlError(f"{source}: {err}") from None
+    return _pure_loads(text, source)
 
 
 # --------------------------------------------------------------------------------------------

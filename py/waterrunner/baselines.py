@@ -81,6 +81,7 @@ from waterrunner.envs import MAX_EPISODE_STEPS
 from waterrunner.envs._common import check_seed
 from waterrunner.envs.vector import WaterRunnerVectorEnv
 from waterrunner.errors import InvalidParameterError
+from waterrunner.execution import Executor, Tick
 from waterrunner.viz.policies import GAITS, FixedGait
 
 __all__ = [
@@ -790,6 +791,7 @@ def grid(
     max_episode_steps: int | None = None,
     env_kwargs: Mapping[str, Any] | None = None,
     progress: bool | ProgressFn | None = None,
+    executor: Executor | None = None,
 ) -> GridResult:
     """:func:`evaluate` every fixed gait (``gaits`` × ``freqs``) on every terrain, with the same
     ``episodes`` and ``seed`` (the same tracks), and the surface-switching baseline on each.
@@ -803,8 +805,14 @@ def grid(
             switching baseline.
         progress: True: a progress bar on stderr (per evaluation, with elapsed time and
             ETA; see :mod:`waterrunner._progress`); a callable ``progress(done, total,
-            label)`` after each evaluation; None/False: quiet.
-        episodes, seed, num_threads, max_episode_steps, env_kwargs: As for :func:`evaluate`.
+            label)`` after each evaluation (on Ray: after each chunk of them); None/False:
+            quiet.
+        executor: Where the evaluations run and whether they are cached
+            (:class:`~waterrunner.execution.Executor`; each evaluation is one unit, the
+            switching ones after the grid's); None: here, one after the other, uncached. The
+            numbers are the same wherever they run.
+        episodes, seed, num_threads, max_episode_steps, env_kwargs: As for :func:`evaluate`
+            (on Ray each evaluation runs on its task's CPUs, whatever ``num_threads``).
     """
     gait_names = _check_gaits(gaits)
     freq_values = _check_freqs(freqs)
@@ -822,25 +830,21 @@ def grid(
         len(wanted) if switching is not False else 0
     )
     report = progress_fn(progress, "baselines", "cells")
+    if executor is not None and not isinstance(executor, Executor):
+        raise InvalidParameterError(f"executor must be an Executor, got {executor!r}", "executor")
     common: dict[str, Any] = {
         "episodes": n,
         "seed": seed,
-        "num_threads": num_threads,
         "max_episode_steps": max_episode_steps,
-        "env_kwargs": env_kwargs,
+        "env_kwargs": None if env_kwargs is None else dict(env_kwargs),
     }
+    runner = Executor() if executor is None else executor
     t0 = time.perf_counter()
-    done = 0
-    cells: dict[str, dict[tuple[str, float], BaselineResult]] = {}
-    for terrain in order:
-        cells[terrain] = {}
-        for gait in gait_names:
-            for f in freq_values:
-                policy = FixedGait(gait, f)
-                cells[terrain][(gait, f)] = evaluate(policy, terrain=terrain, **common)
-                done += 1
-                if report is not None:
-                    report(done, total, f"{policy} on {terrain}")
+    units = [(t, FixedGait(g, f)) for t in order for g in gait_names for f in freq_values]
+    results = _evaluations(runner, units, common, num_threads, report, 0, total)
+    cells: dict[str, dict[tuple[str, float], BaselineResult]] = {t: {} for t in order}
+    for (terrain, policy), r in zip(units, results, strict=True):
+        cells[terrain][(policy.gait, policy.freq_hz)] = r
     chosen: SurfaceSwitching | None = None
     source: str | None = None
     if switching is True:
@@ -850,11 +854,9 @@ def grid(
         chosen, source = switching, "given"
     switching_results: dict[str, BaselineResult] = {}
     if chosen is not None:
-        for terrain in wanted:
-            switching_results[terrain] = evaluate(chosen, terrain=terrain, **common)
-            done += 1
-            if report is not None:
-                report(done, total, f"switching on {terrain}")
+        more = [(t, chosen) for t in wanted]
+        results = _evaluations(runner, more, common, num_threads, report, len(units), total)
+        switching_results = dict(zip(wanted, results, strict=True))
     first = next(iter(next(iter(cells.values())).values()))
     return GridResult(
         terrains=wanted,
@@ -869,6 +871,44 @@ def grid(
         switching_source=source,
         elapsed_s=time.perf_counter() - t0,
     )
+
+
+def _evaluate_units(
+    common: dict[str, Any],
+    units: Sequence[tuple[str, FixedGait | SurfaceSwitching]],
+    threads: int | None,
+    tick: Tick | None,
+) -> list[BaselineResult]:
+    """:func:`evaluate` each ``(terrain, policy)`` of ``units`` (an
+    :class:`~waterrunner.execution.Executor`'s compute)."""
+    out = []
+    for k, (terrain, policy) in enumerate(units):
+        out.append(evaluate(policy, terrain=terrain, num_threads=threads, **common))
+        if tick is not None:
+            tick(k + 1, k)
+    return out
+
+
+def _evaluations(
+    runner: Executor,
+    units: list[tuple[str, FixedGait | SurfaceSwitching]],
+    common: dict[str, Any],
+    threads: int | None,
+    report: ProgressFn | None,
+    offset: int,
+    total: int,
+) -> list[BaselineResult]:
+    def say(done: int, unit: int | None) -> None:
+        if report is not None and done > 0:
+            label = "" if unit is None else _unit_label(*units[unit])
+            report(offset + done, total, label)
+
+    return runner.run(_evaluate_units, common, units, name="baselines", threads=threads, report=say)
+
+
+def _unit_label(terrain: str, policy: FixedGait | SurfaceSwitching) -> str:
+    name = "switching" if isinstance(policy, SurfaceSwitching) else str(policy)
+    return f"{name} on {terrain}"
 
 
 # --------------------------------------------------------------------------------------------

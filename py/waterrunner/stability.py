@@ -33,7 +33,7 @@ from __future__ import annotations
 import csv
 import math
 import os
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -45,6 +45,7 @@ from waterrunner._progress import ProgressFn, progress_fn
 from waterrunner._validate import number as _number
 from waterrunner._validate import real as _real
 from waterrunner.errors import InvalidParameterError
+from waterrunner.execution import Executor, Tick
 from waterrunner.planar import FRICTION_MODES, PlanarResult
 
 __all__ = [
@@ -491,13 +492,15 @@ def stability_map(
     seed: int = 0,
     check_fd_step: bool = False,
     progress: bool | ProgressFn | None = None,
+    executor: Executor | None = None,
     **params: float,
 ) -> StabilityMap:
     """Sweep EI × K_d × running frequency and analyse every cell (Fig. 13).
 
     Cells run in parallel in the core (rayon) and are independent and seeded by their index,
-    so the map does not depend on the thread count. Ctrl-C stops the sweep within a cell's
-    time (the cells not yet started are skipped).
+    so the map does not depend on the thread count, nor on where its cells run: with an
+    ``executor`` on Ray, or resumed from a cache, it is bit-identical. Ctrl-C stops the sweep
+    within a cell's time (the cells not yet started are skipped).
 
     Args:
         ei: EI values (N m²).
@@ -511,7 +514,10 @@ def stability_map(
         check_fd_step: Shooting: also compute each Jacobian with a 10x step (twice the cost).
         progress: ``True`` for a progress bar on stderr (per cell, with elapsed time and ETA),
             or a callable ``progress(done, total, label)`` called with 0 cells done, then once
-            per finished cell; ``None``/``False`` for silence (see :mod:`waterrunner._progress`).
+            per finished cell (on Ray: per finished chunk of cells); ``None``/``False`` for
+            silence (see :mod:`waterrunner._progress`).
+        executor: Where the cells run and whether they are cached
+            (:class:`~waterrunner.execution.Executor`); None: here, uncached.
         **params: Other parameter overrides, e.g. ``joint_contact=0`` (the paper's model).
     """
     method = _choice("method", method, METHODS)
@@ -534,39 +540,132 @@ def stability_map(
     )
     overrides = _param_overrides(params)
     label = f"{len(eis)} EI × {len(kds)} K_d × {len(freqs)} f"
-    raw = _core.stability_map(
-        overrides,
-        friction,
-        eis,
-        kds,
-        freqs,
-        dt,
-        method,
-        "closed",
-        "perturbed",
-        options,
-        None if report is None else (lambda done, total: report(done, total, label)),
-    )
+    context = {
+        "params": overrides,
+        "friction": friction,
+        "ei": eis,
+        "k_d": kds,
+        "freq_hz": freqs,
+        "dt": dt,
+        "method": method,
+        "options": options,
+    }
     shape = (len(eis), len(kds), len(freqs))
+    total = math.prod(shape)
+    if executor is not None and not isinstance(executor, Executor):
+        raise InvalidParameterError(f"executor must be an Executor, got {executor!r}", "executor")
+    runner = Executor() if executor is None else executor
+    cells = runner.run(
+        _map_cells,
+        context,
+        range(total),
+        name="stability-map",
+        grain=_LOCAL_CHUNK_CELLS,
+        report=None if report is None else (lambda done, _unit: report(done, total, label)),
+    )
+    width = max((len(c["multipliers"]) for c in cells), default=0)
+    lam = np.full((total, width), complex(np.nan, np.nan))
+    for row, c in zip(lam, cells, strict=True):
+        row[: len(c["multipliers"])] = c["multipliers"]
 
-    def cells(key: str) -> np.ndarray:
-        return np.asarray(raw[key]).reshape(shape)
+    def column(key: str, dtype: Any) -> np.ndarray:
+        return np.array([c[key] for c in cells], dtype=dtype).reshape(shape)
 
-    lam = np.asarray(raw["multipliers"])
     return StabilityMap(
         ei=np.asarray(eis),
         k_d=np.asarray(kds),
         freq_hz=np.asarray(freqs),
-        classification=cells("classification"),
-        max_abs=cells("max_abs"),
-        multipliers=lam.reshape(*shape, lam.shape[1]),
-        settling_time=cells("settling_time"),
-        measured_settling_time=cells("measured_settling_time"),
-        perturbed_settling_time=cells("perturbed_settling_time"),
-        tail_period=cells("tail_period"),
+        classification=column("classification", object).astype(str),
+        max_abs=column("max_abs", np.float64),
+        multipliers=lam.reshape(*shape, width),
+        settling_time=column("settling_time", np.float64),
+        measured_settling_time=column("measured_settling_time", np.float64),
+        perturbed_settling_time=column("perturbed_settling_time", np.float64),
+        tail_period=column("tail_period", np.int64),
         method=method,
         params=overrides,
     )
+
+
+#: Local runs with a cache: the least cells of a chunk (each written when it ends), enough
+#: for rayon to keep the cores busy to the chunk's end.
+_LOCAL_CHUNK_CELLS = 8 * (os.cpu_count() or 1)
+
+_CELL_KEYS = (
+    "classification",
+    "max_abs",
+    "settling_time",
+    "measured_settling_time",
+    "perturbed_settling_time",
+    "tail_period",
+)
+
+
+def _boxes(a: int, b: int, nk: int, nf: int) -> list[tuple[int, int, int, int, int, int]]:
+    """The flat cell range [a, b) of an EI × K_d × f map (f inner) as few boxes
+    ``(i0, i1, j0, j1, k0, k1)`` whose own flat order is the map's: a part of one row, rows
+    of one EI, whole EIs."""
+    out = []
+    plane = nk * nf
+    while a < b:
+        i, rest = divmod(a, plane)
+        j, k = divmod(rest, nf)
+        if k or b - a < nf:
+            stop = min(b, a - k + nf)
+            out.append((i, i + 1, j, j + 1, k, k + stop - a))
+            a = stop
+        elif j or b - a < plane:
+            rows = min((b - a) // nf, nk - j)
+            out.append((i, i + 1, j, j + rows, 0, nf))
+            a += rows * nf
+        else:
+            planes = (b - a) // plane
+            out.append((i, i + planes, 0, nk, 0, nf))
+            a += planes * plane
+    return out
+
+
+def _map_cells(
+    context: dict[str, Any],
+    cells: Sequence[int],
+    threads: int | None,
+    tick: Tick | None,
+) -> list[dict[str, Any]]:
+    """The cells (flat indices) of a map (:class:`~waterrunner.execution.Executor`'s compute):
+    each run of consecutive cells as few core calls, each seeded so that its cells get the
+    seeds (``seed`` + flat index) they have in the whole map. ``threads`` is the rayon pool's
+    (set by the executor)."""
+    eis, kds, freqs = context["ei"], context["k_d"], context["freq_hz"]
+    nk, nf = len(kds), len(freqs)
+    runs: list[list[int]] = []
+    for c in cells:
+        if runs and c == runs[-1][-1] + 1:
+            runs[-1].append(c)
+        else:
+            runs.append([c])
+    out: list[dict[str, Any]] = []
+    for run in runs:
+        for i0, i1, j0, j1, k0, k1 in _boxes(run[0], run[-1] + 1, nk, nf):
+            first = (i0 * nk + j0) * nf + k0
+            base = len(out)
+            options = {**context["options"], "seed": context["options"]["seed"] + first}
+            raw = _core.stability_map(
+                context["params"],
+                context["friction"],
+                eis[i0:i1],
+                kds[j0:j1],
+                freqs[k0:k1],
+                context["dt"],
+                context["method"],
+                "closed",
+                "perturbed",
+                options,
+                None if tick is None else (lambda done, _total, b=base: tick(b + done, None)),
+            )
+            lam = np.asarray(raw["multipliers"])
+            for n in range(lam.shape[0]):
+                out.append({key: raw[key][n] for key in _CELL_KEYS} | {"multipliers": lam[n]})
+    return out
 
 
 def paper_state(run: PlanarResult) -> np.ndarray:

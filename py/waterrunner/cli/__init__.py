@@ -17,7 +17,8 @@ Subcommands::
                        [--connect [URL]] [--max-steps N] ... (see waterrunner.cli.record)
     waterrunner baselines [--terrain ground|water|mixed|all] [--episodes N] [--seed S]
                           [--gaits GAIT ...] [--freqs 1:12] [--threads K] [--out DIR]
-                          [--json] ... (see waterrunner.cli.baselines)
+                          [--ray [ADDRESS]] [--cache DIR] [--json] ...
+                          (see waterrunner.cli.baselines)
     waterrunner train [--algo ppo|sac] [--timesteps N] [--seed S] [--num-envs N] [--out runs/]
                       [--env-kwarg KEY=JSON ...] ... (see waterrunner.cli.train)
     waterrunner evaluate --policy SPEC [--episodes 100] [--terrain KIND] [--stability]

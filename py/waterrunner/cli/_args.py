@@ -33,6 +33,8 @@ __all__ = [
     "Parser",
     "SHARED_OPTIONS",
     "UsageError",
+    "EXECUTION_FLAGS",
+    "add_execution_options",
     "add_group_options",
     "add_json_option",
     "add_quiet_option",
@@ -41,6 +43,7 @@ __all__ = [
     "add_report_options",
     "api_errors",
     "axis_values",
+    "executor_from",
     "finite_float",
     "freq_list",
     "gait_list",
@@ -343,6 +346,44 @@ def report(
     for key, path in files.items():
         print(f"wrote {key}: {path}")
     return 0
+
+
+# --------------------------------------------------------------------------------------------
+# where a sweep runs
+
+#: The execution options' API fields → flags (for :func:`api_errors`).
+EXECUTION_FLAGS = {"address": "--ray", "cache": "--cache"}
+
+
+def add_execution_options(p: argparse.ArgumentParser, unit: str) -> None:
+    """``--ray [ADDRESS]`` and ``--cache DIR`` of a sweep (:mod:`waterrunner.execution`);
+    ``unit`` names what the sweep computes (``cell``)."""
+    p.add_argument(
+        "--ray",
+        nargs="?",
+        const="",
+        default=None,
+        metavar="ADDRESS",
+        help=f"run the {unit}s on Ray (needs pip install 'waterrunner[cluster]'): join the "
+        "cluster at ADDRESS (HOST:PORT or ray://HOST:PORT), or without ADDRESS the one in "
+        "$RAY_ADDRESS, else a local Ray instance (started if none runs); the numbers are "
+        "those of a run without --ray",
+    )
+    p.add_argument(
+        "--cache",
+        metavar="DIR",
+        help=f"keep each finished {unit} in DIR; the same command run again (after a crash "
+        f"or Ctrl-C) computes only the {unit}s not there",
+    )
+
+
+def executor_from(args: argparse.Namespace) -> Any:
+    """The :class:`~waterrunner.execution.Executor` of :func:`add_execution_options`."""
+    from waterrunner.execution import Executor
+
+    if args.ray is None:
+        return Executor(cache=args.cache)
+    return Executor("ray", address=args.ray or None, cache=args.cache)
 
 
 # --------------------------------------------------------------------------------------------

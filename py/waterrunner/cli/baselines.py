@@ -5,7 +5,7 @@
     waterrunner baselines [--terrain ground|water|mixed|all] [--episodes N] [--seed S]
                           [--gaits GAIT ...] [--freqs 1:12] [--threads K] [--max-steps N]
                           [--switch auto|none|GROUND@HZ,WATER@HZ] [--param NAME=VALUE ...]
-                          [--out DIR] [--quiet] [--json]
+                          [--ray [ADDRESS]] [--cache DIR] [--out DIR] [--quiet] [--json]
 
 Every gait of ``--gaits`` at every frequency of ``--freqs`` runs ``--episodes`` episodes on
 each terrain (env i seeded ``--seed`` + i: the same tracks for every gait), then the
@@ -13,7 +13,9 @@ surface-switching baseline (the best ground gait while the body is over ground, 
 gait over water; :data:`waterrunner.baselines.SELECTION_RULE`). Prints one markdown table per
 terrain (``--json``: everything as JSON, per-episode numbers included); ``--out DIR`` also
 writes ``baselines.md``, ``baselines.json`` and the heat map ``baselines.png``. A progress bar
-goes to stderr unless ``--quiet``. The definitions are those of :mod:`waterrunner.baselines`.
+goes to stderr unless ``--quiet``. ``--ray`` runs the evaluations on Ray, ``--cache DIR``
+resumes an interrupted grid (:mod:`waterrunner.execution`). The definitions are those of
+:mod:`waterrunner.baselines`.
 
 Matplotlib is imported only when ``--out`` is given.
 """
@@ -25,9 +27,12 @@ from typing import Any
 
 from waterrunner.baselines import DEFAULT_FREQS, DEFAULT_GAITS, TERRAINS, SurfaceSwitching
 from waterrunner.cli._args import (
+    EXECUTION_FLAGS,
+    add_execution_options,
     add_param_option,
     add_report_options,
     api_errors,
+    executor_from,
     freq_list,
     gait_list,
     out_dir,
@@ -143,6 +148,7 @@ def add_baselines(sub: Any) -> None:
         "results (running those terrains too), none skips it, or give them (default: auto)",
     )
     add_param_option(p, "override a robot parameter (repeatable; see `waterrunner params`)")
+    add_execution_options(p, "evaluation")
     add_report_options(p, "baselines")
     p.set_defaults(handler=_cmd_baselines)
 
@@ -158,7 +164,7 @@ def _cmd_baselines(args: argparse.Namespace) -> int:
         args.switch if isinstance(args.switch, SurfaceSwitching) else args.switch == "auto"
     )
     params = dict(args.param or [])
-    with api_errors(args, _FLAGS, params):
+    with api_errors(args, {**_FLAGS, **EXECUTION_FLAGS}, params):
         result = grid(
             gaits=[g for group in args.gaits for g in group],
             freqs=[f for group in args.freqs for f in group],
@@ -170,6 +176,7 @@ def _cmd_baselines(args: argparse.Namespace) -> int:
             max_episode_steps=args.max_steps,
             env_kwargs={"params": params} if params else None,
             progress=not args.quiet,
+            executor=executor_from(args),
         )
 
     def plot(path: Path) -> None:

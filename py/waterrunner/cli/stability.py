@@ -8,11 +8,13 @@
                           [--json]
     waterrunner stability-map --ei EI [EI ...] --kd K_D [K_D ...] [--freq 1:7]
                               [--method lstsq|shooting] [--dt DT] [--periods N]
-                              [--param NAME=VALUE ...] [--out DIR] [--quiet] [--json]
+                              [--param NAME=VALUE ...] [--ray [ADDRESS]] [--cache DIR]
+                              [--out DIR] [--quiet] [--json]
 
-Both use the model's default parameters; the paper's own (tip-only) ground contact is
-``--param joint_contact=0``. ``paper stability`` is in :mod:`waterrunner.cli.paper`. Matplotlib
-is imported only by ``stability-map --out``.
+``stability-map --ray`` runs the cells on Ray and ``--cache DIR`` resumes an interrupted map
+(:mod:`waterrunner.execution`). Both use the model's default parameters; the paper's own
+(tip-only) ground contact is ``--param joint_contact=0``. ``paper stability`` is in
+:mod:`waterrunner.cli.paper`. Matplotlib is imported only by ``stability-map --out``.
 """
 
 from __future__ import annotations
@@ -26,12 +28,15 @@ import numpy as np
 
 from waterrunner import _core
 from waterrunner.cli._args import (
+    EXECUTION_FLAGS,
     UsageError,
+    add_execution_options,
     add_json_option,
     add_param_option,
     add_quiet_option,
     api_errors,
     axis_values,
+    executor_from,
     finite_float,
     overrides,
     parse_axis,
@@ -291,6 +296,7 @@ def add_stability_map(sub: Any) -> None:
         help="running frequencies (default 1:7)",
     )
     _common(p)
+    add_execution_options(p, "cell")
     p.add_argument("--out", type=Path, metavar="DIR", help="write the plot and CSV here")
     add_quiet_option(p, "no progress bar on stderr")
     add_json_option(p, "print every cell as JSON")
@@ -300,7 +306,7 @@ def add_stability_map(sub: Any) -> None:
 def _cmd_stability_map(args: argparse.Namespace) -> int:
     params = overrides(args, ("ei", "k_d"))
     ei, kd, freq = (axis_values(g) for g in (args.ei, args.kd, args.freq))
-    with api_errors(args, _FLAGS, params):
+    with api_errors(args, {**_FLAGS, **EXECUTION_FLAGS}, params):
         m = stability_map(
             ei,
             kd,
@@ -309,6 +315,7 @@ def _cmd_stability_map(args: argparse.Namespace) -> int:
             dt=args.dt,
             transient_periods=args.periods,
             progress=not args.quiet,
+            executor=executor_from(args),
             **params,
         )
     files: dict[str, str] = {}
