@@ -449,3 +449,152 @@ def test_a_node_without_waterrunner_is_a_clear_error(tmp_path):
         with pytest.raises(ClusterError, match="waterrunner does not import on the Ray node"):
             stability_map(*MAP_AXES, executor=Executor("ray", address=address), **MAP_KWARGS)
         assert time.perf_counter() - t0 < 60
+
+
+# --------------------------------------------------------------------------------------------
+# training seeds and the hyperparameter search
+
+#: A training run of 2 robots x 64 steps x 2 rollouts = 256 env steps, evaluated on 2 episodes.
+TINY_TRAIN = [
+    "--timesteps",
+    "256",
+    "--num-envs",
+    "2",
+    "--hyperparam",
+    "n_steps=64",
+    "--hyperparam",
+    "batch_size=64",
+    "--hyperparam",
+    "n_epochs=1",
+    "--eval-freq",
+    "128",
+    "--eval-episodes",
+    "2",
+    "--checkpoint-freq",
+    "0",
+    "--env-kwarg",
+    "max_episode_steps=20",
+    "--no-progress",
+]
+#: What a run's learning curve says, without its timings.
+_TIMINGS = ("wall_s", "rollout_s", "update_s", "eval_s")
+
+
+def _curve(run_dir: Path) -> list[dict[str, str]]:
+    import csv
+
+    with (run_dir / "progress.csv").open() as f:
+        return [{k: v for k, v in row.items() if k not in _TIMINGS} for row in csv.DictReader(f)]
+
+
+def _train(capsys, *argv: str) -> list[Path]:
+    assert main(["train", *TINY_TRAIN, *argv]) == 0
+    return [Path(line) for line in capsys.readouterr().out.split()]
+
+
+def test_training_seeds_on_ray_are_the_runs_each_seed_trains_alone(cluster, tmp_path, capsys):
+    pytest.importorskip("stable_baselines3", reason="the rl extra is not installed")
+    from waterrunner import runs
+
+    (alone,) = _train(capsys, "--seed", "4", "--out", str(tmp_path / "alone"))
+    on_ray = _train(capsys, "--seed", "3", "--seeds", "2", "--ray", cluster, "--out", str(tmp_path))
+    assert [p.parent for p in on_ray] == [tmp_path, tmp_path]
+    assert [p.name.split("__")[2] for p in on_ray] == ["3", "4"]
+    for run_dir in on_ray:
+        assert runs.missing_files(run_dir) == []
+        config = runs.read_config(run_dir / "config.yml")
+        assert config["run_dir"] == str(run_dir) and config["out"] == str(tmp_path)
+        seed = config["seed"]
+        assert (
+            f"the run of seed {seed} (--seed {seed} alone" in (run_dir / "command.txt").read_text()
+        )
+    assert _curve(on_ray[1]) == _curve(alone)
+    assert _curve(on_ray[0]) != _curve(alone)  # another seed, another run
+
+
+def test_trained_seeds_resume_from_the_cache_without_training_again(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("stable_baselines3", reason="the rl extra is not installed")
+    import waterrunner.train
+
+    cache = ["--cache", str(tmp_path / "cache"), "--out", str(tmp_path / "runs")]
+    first = _train(capsys, "--seed", "5", "--seeds", "2", *cache)
+
+    def no_training(*args, **kwargs):
+        raise AssertionError("a cached seed was trained again")
+
+    monkeypatch.setattr(waterrunner.train, "train", no_training)
+    assert _train(capsys, "--seed", "5", "--seeds", "2", *cache) == first
+    # the folders come back from the cache even where they were deleted
+    shutil.rmtree(first[0])
+    assert _train(capsys, "--seed", "5", "--seeds", "2", *cache) == first
+    assert (first[0] / "model.zip").is_file()
+
+
+@pytest.mark.parametrize(
+    ("space", "match"),
+    [
+        ({}, "empty"),
+        ({"n_epochs": [2, 4]}, "one {kind: arguments}"),
+        ({"n_epochs": {"grid": [2, 4]}}, "kind must be one of"),
+        ({"learning_rate": {"loguniform": [0.0, 1e-3]}}, "low > 0"),
+        ({"learning_rate": {"uniform": [1e-3, 1e-4]}}, "low < high"),
+        ({"n_envs": {"choice": [8, 16]}}, "belongs to the run"),
+    ],
+)
+def test_a_bad_search_space_names_itself(space, match):
+    from waterrunner import runs
+    from waterrunner.tune import tune
+
+    with pytest.raises(InvalidParameterError, match=match) as caught:
+        tune(runs.TrainConfig(timesteps=256), space=space)
+    assert caught.value.name == "space"
+
+
+def test_the_search_objective_puts_success_first_then_the_cost_of_transport():
+    from waterrunner.tune import score
+
+    assert score(1.0, 6.3) > score(1.0, 7.5) > score(0.98, 6.3)
+    assert score(0.99, 6.3) > score(0.98, 6.3)
+    assert score(0.5, float("nan")) == 0.5 - 1.0  # nothing crossed: COT counts as 100
+
+
+@pytest.mark.slow
+def test_tune_on_ray_writes_the_best_trial_as_a_hyperparameter_file(cluster, tmp_path, capsys):
+    """Four trials of 256 steps under ASHA (grace 128): every trial reports its evaluations,
+    the best of those that ran to the end is written back as a file that trains that trial."""
+    pytest.importorskip("ray.tune", reason="Ray Tune (the cluster extra) is not installed")
+    pytest.importorskip("stable_baselines3", reason="the rl extra is not installed")
+    import csv
+
+    from waterrunner import runs
+
+    space = [
+        "--space",
+        'n_epochs={"choice": [1, 2]}',
+        "--space",
+        'learning_rate={"loguniform": [1e-4, 1e-3]}',
+        "--space",
+        "n_steps=null",
+        "--space",
+        "batch_size=null",
+    ]
+    argv = ["tune", "--samples", "4", "--grace-period", "128", "--reduction-factor", "2"]
+    code = main([*argv, "--ray", cluster, *space, *TINY_TRAIN, "--out", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert code == 0, out
+    (folder,) = tmp_path.glob("tune__ppo__*")
+    with (folder / "trials.csv").open() as f:
+        trials = list(csv.DictReader(f))
+    assert len(trials) == 4
+    for t in trials:
+        assert int(t["timesteps"]) >= 128 and not t["error"]
+        assert (t["stopped_early"] == "True") == (int(t["timesteps"]) < 256)
+    done = [t for t in trials if t["stopped_early"] == "False"]
+    winner = max(done, key=lambda t: float(t["score"]))
+    hp = runs.load_hyperparams(folder / "best.yml", "WaterRunner-v0")
+    assert (hp.n_envs, hp.n_timesteps) == (2, 256)
+    assert hp.algo_kwargs["n_steps"] == 64 and hp.algo_kwargs["batch_size"] == 64
+    assert hp.algo_kwargs["n_epochs"] == int(winner["n_epochs"])
+    assert hp.algo_kwargs["learning_rate"] == float(winner["learning_rate"])
+    assert hp.env_kwargs["max_episode_steps"] == 20
+    assert f"best: {folder / 'best.yml'}" in out

@@ -126,10 +126,15 @@ def test_paper_stability_writes_figures_and_report(capsys, tmp_path):
         "7",
         "--periods",
         "10",
+        "--cache",
+        str(tmp_path / "cache"),
         "--quiet",
         "--json",
     )
     assert rc == 0
+    # the map went through the executor: its one cell is in the cache
+    (sweep,) = (tmp_path / "cache").iterdir()
+    assert len(list(sweep.iterdir())) == 1
     manifest = json.loads(out)
     for key in ("fig12_png", "fig13_png", "fig13_by_frequency_png", "report_md"):
         assert (tmp_path / manifest["files"][key].split("/")[-1]).exists(), key
@@ -182,8 +187,11 @@ def test_paper_all_combines_the_parts_and_prints_the_verdicts(tmp_path, monkeypa
         },
     }
 
+    executors = {}
+
     def fake(part):
-        def reproduce(out_dir, progress=None):
+        def reproduce(out_dir, progress=None, **kwargs):
+            executors[part] = kwargs.get("executor")
             out_dir.mkdir(parents=True, exist_ok=True)
             v = verdicts[part]
             (out_dir / "report.md").write_text(
@@ -200,8 +208,11 @@ def test_paper_all_combines_the_parts_and_prints_the_verdicts(tmp_path, monkeypa
         return None if part == "water" else reproduce
 
     monkeypatch.setattr(paper_report, "_entry", fake)
-    rc, out, _ = run(capsys, "paper", "--out", str(tmp_path), "--quiet")
+    cache = tmp_path / "cache"
+    rc, out, _ = run(capsys, "paper", "--out", str(tmp_path), "--cache", str(cache), "--quiet")
     assert rc == 0
+    # the stability part's map runs where --ray/--cache say; the others take no executor
+    assert executors["stability"].cache == cache and executors["ground"] is None
     text = (tmp_path / "report.md").read_text()
     assert "| part | paper statement | paper value | ours | verdict |" in text
     assert "| ground | ground anchor | 1 | 2 | not (value) |" in text

@@ -48,6 +48,7 @@ from waterrunner.errors import InvalidParameterError
 __all__ = [
     "ALGOS",
     "EVAL_SEED",
+    "VALIDATION_SEED",
     "EPISODE_KEYS",
     "TRAINING_ONLY",
     "episode_kwargs",
@@ -73,6 +74,10 @@ __all__ = [
 ALGOS = ("ppo", "sac")
 #: First held-out evaluation seed: evaluation episode i is reset with ``EVAL_SEED + i``.
 EVAL_SEED = 10**6
+#: First validation seed: what a search chooses on (``waterrunner tune``, choosing among
+#: training seeds), so that the held-out seeds it is then reported on played no part in the
+#: choice.
+VALIDATION_SEED = 2 * 10**6
 #: Env arguments that shape only the training distribution — the reward, domain randomisation
 #: and the random track's ranges — and not the task a policy is judged on: evaluation (during
 #: training and by ``waterrunner evaluate``, ``record`` and ``stability``) leaves them out, so a
@@ -196,6 +201,15 @@ class TrainConfig:
     eval_episodes: int = field(
         default=32, metadata=_arg("episodes per evaluation, on the held-out seeds", metavar="N")
     )
+    eval_seed: int = field(
+        default=EVAL_SEED,
+        metadata=_arg(
+            f"first seed of the evaluations: the held-out seeds from {EVAL_SEED}, or the "
+            f"validation seeds from {VALIDATION_SEED} for a run that is chosen on them (never "
+            f"below {EVAL_SEED})",
+            metavar="S",
+        ),
+    )
     checkpoint_freq: int = field(
         default=100_000,
         metadata=_arg("save a checkpoint every N env steps (0: none)", metavar="N"),
@@ -226,6 +240,12 @@ class TrainConfig:
         if self.checkpoint_freq < 0:
             raise InvalidParameterError(
                 f"checkpoint_freq must be >= 0, got {self.checkpoint_freq}", "checkpoint_freq"
+            )
+        if isinstance(self.eval_seed, bool) or self.eval_seed < EVAL_SEED:
+            raise InvalidParameterError(
+                f"eval_seed must be >= {EVAL_SEED} (below are the training seeds), "
+                f"got {self.eval_seed!r}",
+                "eval_seed",
             )
         if not 0 <= self.seed < EVAL_SEED:
             raise InvalidParameterError(

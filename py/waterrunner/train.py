@@ -34,12 +34,17 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import importlib.metadata
 import importlib.util
+import io
 import shlex
 import sys
+import tarfile
+import tempfile
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -55,13 +60,14 @@ from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
 from waterrunner import runs
 from waterrunner._json import jsonable
+from waterrunner._progress import progress_fn
 from waterrunner.baselines import evaluate
 from waterrunner.errors import InvalidParameterError
 from waterrunner.evaluation import Sb3Policy
 from waterrunner.runs import EVAL_SEED, PROGRESS_COLUMNS, TrainConfig
 from waterrunner.sb3 import Sb3VecEnv
 
-__all__ = ["RunCallback", "main", "make_env", "parse_args", "plot_curves", "train"]
+__all__ = ["RunCallback", "main", "make_env", "parse_args", "plot_curves", "train", "train_seeds"]
 
 ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC}
 #: ``policy_kwargs.activation_fn`` by name (a YAML file cannot hold a class).
@@ -126,12 +132,14 @@ def make_env(
 
 
 class _Bar:
-    """Progress on stderr: tqdm when installed, else a line at every evaluation."""
+    """Progress on stderr: tqdm when installed, else (or when ``enabled`` is ``"lines"``, as
+    on a Ray worker, whose output the driver prints line by line) a line at every
+    evaluation."""
 
-    def __init__(self, total: int, title: str, enabled: bool) -> None:
-        self.total, self.title, self.enabled = total, title, enabled
+    def __init__(self, total: int, title: str, enabled: bool | str) -> None:
+        self.total, self.title, self.enabled = total, title, bool(enabled)
         self.tqdm = None
-        if enabled:
+        if enabled is True:
             try:
                 from tqdm import tqdm
             except ImportError:
@@ -171,12 +179,16 @@ class RunCallback(BaseCallback):
         eval_max_steps: int | None,
         checkpoint_freq: int,
         num_threads: int | None,
-        progress: bool,
+        progress: bool | str,
+        on_evaluation: Callable[[dict[str, Any]], None] | None = None,
+        eval_seed: int = EVAL_SEED,
     ) -> None:
         super().__init__()
+        self.on_evaluation = on_evaluation
         self.run_dir = run_dir
         self.total = total_timesteps
         self.eval_freq, self.eval_episodes = eval_freq, eval_episodes
+        self.eval_seed = eval_seed
         self.eval_terrain, self.eval_env_kwargs = eval_terrain, dict(eval_env_kwargs)
         self.eval_max_steps = eval_max_steps
         self.checkpoint_freq = checkpoint_freq
@@ -244,7 +256,7 @@ class RunCallback(BaseCallback):
             policy,
             episodes=self.eval_episodes,
             terrain=self.eval_terrain,
-            seed=EVAL_SEED,
+            seed=self.eval_seed,
             num_threads=self.num_threads,
             max_episode_steps=self.eval_max_steps,
             env_kwargs=self.eval_env_kwargs,
@@ -278,6 +290,8 @@ class RunCallback(BaseCallback):
             self._file.flush()
         text = f"success {100 * s['success_rate']:.0f}%, progress {s['progress_mean']:.2f}"
         self.bar.update(self.num_timesteps, text, line=True)
+        if self.on_evaluation is not None:
+            self.on_evaluation(dict(row))
         return row
 
     def checkpoint(self) -> None:
@@ -331,16 +345,31 @@ def plot_curves(rows: Sequence[Mapping[str, Any]], path: Path, title: str) -> Pa
 # 5. the run
 
 
-def train(cfg: TrainConfig, command: str | None = None) -> Path:
+def train(
+    cfg: TrainConfig,
+    command: str | None = None,
+    *,
+    hyperparams: runs.HyperParams | None = None,
+    on_evaluation: Callable[[dict[str, Any]], None] | None = None,
+    progress_lines: bool = False,
+) -> Path:
     """Train one run as ``cfg`` says and return its folder (see the module docs).
+
+    ``hyperparams``: the file's entry already read (with ``cfg.hyperparam`` applied), as
+    :func:`train_seeds` hands it to a Ray worker that has no copy of the file; None reads
+    ``cfg.hyperparams``. ``on_evaluation(row)`` is called with every row of ``progress.csv``
+    as it is written (``waterrunner tune`` reports them to Ray Tune). ``progress_lines``:
+    progress as a line per evaluation, never a bar (a Ray worker's output reaches the driver
+    line by line).
 
     Raises:
         InvalidParameterError: naming the bad argument (a field of ``cfg``, ``hyperparams``,
             ``hyperparam`` or an env argument).
     """
     # -- hyperparameters and the resolved arguments
-    hp_file = cfg.hyperparams or runs.default_hyperparams_file(cfg.algo)
-    hp = runs.load_hyperparams(hp_file, cfg.env, cfg.hyperparam)
+    hp = hyperparams or runs.load_hyperparams(
+        cfg.hyperparams or runs.default_hyperparams_file(cfg.algo), cfg.env, cfg.hyperparam
+    )
     num_envs = cfg.num_envs or hp.n_envs
     timesteps = cfg.timesteps or hp.n_timesteps
     if cfg.seed + num_envs > EVAL_SEED:
@@ -409,7 +438,7 @@ def train(cfg: TrainConfig, command: str | None = None) -> Path:
         "eval": {
             "freq": cfg.eval_freq,
             "episodes": cfg.eval_episodes,
-            "seed": EVAL_SEED,
+            "seed": cfg.eval_seed,
             "terrain": env_kwargs.get("terrain", venv.get_attr("config")[0]["terrain"]),
             "max_episode_steps": env_kwargs.get("max_episode_steps"),
         },
@@ -436,12 +465,14 @@ def train(cfg: TrainConfig, command: str | None = None) -> Path:
         timesteps,
         eval_freq=cfg.eval_freq,
         eval_episodes=cfg.eval_episodes,
+        eval_seed=cfg.eval_seed,
         eval_terrain=config["eval"]["terrain"],
         eval_env_kwargs=runs.episode_kwargs(env_kwargs),
         eval_max_steps=env_kwargs.get("max_episode_steps"),
         checkpoint_freq=cfg.checkpoint_freq,
         num_threads=cfg.num_threads,
-        progress=cfg.progress,
+        progress="lines" if progress_lines and cfg.progress else cfg.progress,
+        on_evaluation=on_evaluation,
     )
     try:
         model.learn(total_timesteps=timesteps, callback=callback, progress_bar=False)
@@ -456,12 +487,139 @@ def train(cfg: TrainConfig, command: str | None = None) -> Path:
     busy = callback.rollout_s + callback.update_s
     share = 100 * callback.update_s / busy if busy > 0 else float("nan")
     print(
-        f"{run_dir}: {model.num_timesteps} steps; rollouts {callback.rollout_s:.1f} s, "
+        f"{run_dir.name}: {model.num_timesteps} steps; rollouts {callback.rollout_s:.1f} s, "
         f"updates {callback.update_s:.1f} s ({share:.0f}% of both), evaluation "
         f"{callback.eval_s:.1f} s",
         file=sys.stderr,
     )
     return run_dir
+
+
+# --------------------------------------------------------------------------------------------
+# 6. several seeds, here or on Ray
+
+
+@dataclass(frozen=True)
+class _Seeds:
+    """What every seed's run of :func:`train_seeds` shares (the executor's context)."""
+
+    #: :class:`TrainConfig`'s fields but ``seed`` and ``out``.
+    config: dict[str, Any]
+    hyperparams: runs.HyperParams
+
+
+def _pack(folder: Path) -> bytes:
+    buffer = io.BytesIO()
+    with tarfile.open(fileobj=buffer, mode="w:gz") as tar:
+        tar.add(folder, arcname=folder.name)
+    return buffer.getvalue()
+
+
+def _train_units(
+    context: _Seeds, seeds: Sequence[int], threads: int | None, tick: Any
+) -> list[tuple[str, bytes]]:
+    """The executor's compute (:mod:`waterrunner.execution`): each seed's run trained in a
+    temporary folder and returned packed (its name, a tar.gz), for the driver to unpack under
+    ``out`` — a Ray worker's disk may be another machine's. ``tick`` is None on Ray: there the
+    run reports a line per evaluation, which Ray prints on the driver."""
+    packed = []
+    for i, seed in enumerate(seeds):
+        with tempfile.TemporaryDirectory(prefix="waterrunner-train-") as tmp:
+            fields = {**context.config, "seed": int(seed), "out": tmp}
+            if threads is not None:
+                fields["num_threads"] = threads
+            run_dir = train(
+                TrainConfig(**fields),
+                command="",
+                hyperparams=context.hyperparams,
+                progress_lines=tick is None,
+            )
+            packed.append((run_dir.name, _pack(run_dir)))
+        if tick is not None:
+            tick(i + 1, i)
+    return packed
+
+
+def _unpack(name: str, blob: bytes, out: Path, command: str, seed: int) -> Path:
+    """A packed run under ``out`` (kept as it is if already there: a resumed sweep), its
+    ``config.yml`` and ``command.txt`` saying where it is and what made it."""
+    target = out / name
+    if not target.exists():
+        out.mkdir(parents=True, exist_ok=True)
+        with tarfile.open(fileobj=io.BytesIO(blob), mode="r:gz") as tar:
+            members = tar.getmembers()
+            bad = [m.name for m in members if not (m.isfile() or m.isdir())]
+            if bad or any(Path(m.name).parts[0] != name or ".." in m.name for m in members):
+                raise RuntimeError(f"the packed run {name!r} holds unexpected entries")
+            tar.extractall(out)  # noqa: S202  (checked above: files and folders under name)
+        config = runs.read_config(target / "config.yml")
+        config.update(out=str(out), run_dir=str(target))
+        runs.write_config(target / "config.yml", config)
+        note = f"# the run of seed {seed} (--seed {seed} alone trains the same)"
+        text = f"{command}\n{note}\n# cwd: {Path.cwd()}\n"
+        (target / "command.txt").write_text(text, encoding="utf-8")
+    return target
+
+
+def train_seeds(
+    cfg: TrainConfig,
+    seeds: int,
+    executor: Any = None,
+    command: str | None = None,
+) -> list[Path]:
+    """Train ``seeds`` runs, seeds ``cfg.seed`` … ``cfg.seed + seeds - 1``, each as
+    :func:`train` would alone, and return their folders under ``cfg.out`` in seed order.
+
+    ``executor`` (:class:`waterrunner.execution.Executor`) says where: here, one run after the
+    other (the default), or one Ray task per seed, each with ``cpus_per_task`` CPUs for its
+    env threads (torch: ``cfg.torch_threads``), a task whose worker dies retried; with a
+    cache, the seeds already trained are not trained again. A run's numbers do not depend on
+    where it ran: the env batch is deterministic for a seed whatever its threads.
+
+    Raises:
+        InvalidParameterError: a bad argument (before anything is trained), naming it.
+        ClusterError: Ray cannot run the seeds (:mod:`waterrunner.execution`).
+    """
+    from waterrunner.execution import Executor
+
+    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
+        raise InvalidParameterError(f"seeds must be an integer >= 1, got {seeds!r}", "seeds")
+    hp = runs.load_hyperparams(
+        cfg.hyperparams or runs.default_hyperparams_file(cfg.algo), cfg.env, cfg.hyperparam
+    )
+    num_envs = cfg.num_envs or hp.n_envs
+    last = cfg.seed + seeds - 1
+    if last + num_envs > EVAL_SEED:
+        raise InvalidParameterError(
+            f"seeds: the training seeds of seed {last} reach the evaluation seeds "
+            f"(from {EVAL_SEED})",
+            "seeds",
+        )
+    executor = executor or Executor()
+    fields = {f.name: getattr(cfg, f.name) for f in dataclasses.fields(cfg)}
+    context = _Seeds({k: v for k, v in fields.items() if k not in ("seed", "out")}, hp)
+    units = list(range(cfg.seed, last + 1))
+    timesteps = cfg.timesteps or hp.n_timesteps
+    report = None
+    if executor.backend == "ray" and cfg.progress:
+        bar = progress_fn(True, f"{seeds} training runs on Ray", "steps")
+        total = timesteps * seeds
+        if bar is not None:
+            report = lambda done, _unit: bar(done, total, "")  # noqa: E731
+    packed = executor.run(
+        _train_units,
+        context,
+        units,
+        name="train",
+        weights=[timesteps] * seeds,
+        threads=cfg.num_threads,
+        report=report,
+    )
+    command = command if command is not None else shlex.join(sys.orig_argv)
+    return [
+        _unpack(name, blob, Path(cfg.out), command, seed)
+        for (name, blob), seed in zip(packed, units, strict=True)
+    ]
 
 
 def main(argv: Sequence[str] | None = None, prog: str | None = None) -> int:

@@ -20,7 +20,10 @@ Subcommands::
                           [--ray [ADDRESS]] [--cache DIR] [--json] ...
                           (see waterrunner.cli.baselines)
     waterrunner train [--algo ppo|sac] [--timesteps N] [--seed S] [--num-envs N] [--out runs/]
-                      [--env-kwarg KEY=JSON ...] ... (see waterrunner.cli.train)
+                      [--env-kwarg KEY=JSON ...] [--seeds N] [--ray [ADDRESS]] ...
+                      (see waterrunner.cli.train)
+    waterrunner tune --timesteps N [--samples N] [--space NAME=JSON ...] [--ray [ADDRESS]]
+                     [the train flags ...] (see waterrunner.cli.tune)
     waterrunner evaluate --policy SPEC [--episodes 100] [--terrain KIND] [--stability]
                          [--summary] [--seed S] [--json] [--out DIR] ...
                          (see waterrunner.cli.evaluate)
@@ -32,8 +35,9 @@ One module per group of commands (:mod:`~waterrunner.cli.params`,
 :mod:`~waterrunner.cli.simulate`, :mod:`~waterrunner.cli.stability`,
 :mod:`~waterrunner.cli.paper`, :mod:`~waterrunner.cli.record`,
 :mod:`~waterrunner.cli.baselines`, :mod:`~waterrunner.cli.train`,
-:mod:`~waterrunner.cli.evaluate`), each adding its parsers with a ``handler``; what they share
-is :mod:`waterrunner.cli._args`. This package imports the command modules, never the reverse.
+:mod:`~waterrunner.cli.tune`, :mod:`~waterrunner.cli.evaluate`), each adding its parsers with a
+``handler``; what they share is :mod:`waterrunner.cli._args`. This package imports the command
+modules, never the reverse.
 
 ``paper`` is a group: each paper reproduction (``ground``, ``water``, ``stability``) is one
 subcommand registered in :data:`~waterrunner.cli.paper.PAPER_COMMANDS`. Every subcommand that
@@ -69,6 +73,7 @@ from waterrunner.cli import (
     simulate,
     stability,
     train,
+    tune,
 )
 from waterrunner.cli._args import (
     PROG,
@@ -92,6 +97,7 @@ COMMANDS: tuple[Callable[[Any], None], ...] = (
     record.add_record,
     baselines.add_baselines,
     train.add_train,
+    tune.add_tune,
     evaluate.add_evaluate,
     simulate.add_water,
     simulate.add_min_freq,

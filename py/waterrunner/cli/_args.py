@@ -355,14 +355,17 @@ def report(
 EXECUTION_FLAGS = {"address": "--ray", "cache": "--cache"}
 
 
-def add_execution_options(p: argparse.ArgumentParser, unit: str) -> None:
+def add_execution_options(p: argparse.ArgumentParser, unit: str, *, shared: bool = False) -> None:
     """``--ray [ADDRESS]`` and ``--cache DIR`` of a sweep (:mod:`waterrunner.execution`);
-    ``unit`` names what the sweep computes (``cell``)."""
+    ``unit`` names what the sweep computes (``cell``). ``shared``: a command whose group has
+    them too (``paper stability`` under ``paper``), so that a value given to the group
+    survives (as :data:`SHARED_OPTIONS` do)."""
+    default = argparse.SUPPRESS if shared else None
     p.add_argument(
         "--ray",
         nargs="?",
         const="",
-        default=None,
+        default=default,
         metavar="ADDRESS",
         help=f"run the {unit}s on Ray (needs pip install 'waterrunner[cluster]'): join the "
         "cluster at ADDRESS (HOST:PORT or ray://HOST:PORT), or without ADDRESS the one in "
@@ -372,6 +375,7 @@ def add_execution_options(p: argparse.ArgumentParser, unit: str) -> None:
     p.add_argument(
         "--cache",
         metavar="DIR",
+        default=default,
         help=f"keep each finished {unit} in DIR; the same command run again (after a crash "
         f"or Ctrl-C) computes only the {unit}s not there",
     )
@@ -381,9 +385,10 @@ def executor_from(args: argparse.Namespace) -> Any:
     """The :class:`~waterrunner.execution.Executor` of :func:`add_execution_options`."""
     from waterrunner.execution import Executor
 
-    if args.ray is None:
-        return Executor(cache=args.cache)
-    return Executor("ray", address=args.ray or None, cache=args.cache)
+    ray, cache = getattr(args, "ray", None), getattr(args, "cache", None)
+    if ray is None:
+        return Executor(cache=cache)
+    return Executor("ray", address=ray or None, cache=cache)
 
 
 # --------------------------------------------------------------------------------------------

@@ -25,12 +25,15 @@ from typing import Any
 
 from waterrunner import _core
 from waterrunner.cli._args import (
+    EXECUTION_FLAGS,
     UsageError,
+    add_execution_options,
     add_json_option,
     add_param_option,
     add_quiet_option,
     api_errors,
     axis_values,
+    executor_from,
     finite_float,
     parse_axis,
     positive_int,
@@ -128,6 +131,7 @@ _WATER_FLAGS = {
     "water_duration": "--water-duration",
     "friction": "--friction",
     "out_dir": "--out",
+    **EXECUTION_FLAGS,
 }
 
 
@@ -249,6 +253,7 @@ def _add_paper_stability(sub: Any) -> None:
         help="crank periods of each transient from rest (default 40)",
     )
     add_param_option(p, "override a parameter (repeatable; not ei or k_d)")
+    add_execution_options(p, "map cell", shared=True)
     add_quiet_option(p, "no progress line on stderr")
     add_json_option(p, "print the manifest as JSON")
     p.set_defaults(handler=_cmd_paper_stability)
@@ -268,6 +273,7 @@ def _cmd_paper_stability(args: argparse.Namespace) -> int:
             transient_periods=args.periods,
             params=params,
             progress=not args.quiet,
+            executor=executor_from(args),
         )
     _print_manifest(args, manifest, 24)
     return 0
@@ -302,6 +308,7 @@ def add_paper(sub: Any) -> None:
         metavar="DIR",
         help="output folder of all parts (with a part: that part's, as after it)",
     )
+    add_execution_options(p, "stability map cell")
     add_quiet_option(p, "no progress lines on stderr")
     add_json_option(p, "print the manifest as JSON")
     p.set_defaults(handler=_cmd_paper_all)
@@ -310,9 +317,16 @@ def add_paper(sub: Any) -> None:
 def _cmd_paper_all(args: argparse.Namespace) -> int:
     from waterrunner.paper.report import reproduce_all, verdict_table
 
+    if getattr(args, "ray", None) in PAPER_COMMANDS:
+        raise UsageError(
+            args.prog,
+            f"--ray took {args.ray!r} for its address: put --ray after the part "
+            f"(paper {args.ray} ... --ray) or give the address (--ray HOST:PORT)",
+        )
     if args.out is None:
         raise UsageError(args.prog, "give a part (ground, water, stability) or --out DIR")
-    manifest = reproduce_all(args.out, progress=not args.quiet)
+    with api_errors(args, EXECUTION_FLAGS):
+        manifest = reproduce_all(args.out, progress=not args.quiet, executor=executor_from(args))
     if args.json:
         print_json(manifest)
         return 0

@@ -5,11 +5,13 @@
     waterrunner train [--algo ppo|sac] [--timesteps N] [--seed S] [--num-envs N] [--out runs/]
                       [--hyperparams FILE.yml] [--hyperparam KEY=JSON ...]
                       [--env-kwarg KEY=JSON ...] [--eval-freq N] [--eval-episodes N] ...
+                      [--seeds N] [--ray [ADDRESS]] [--cache DIR]
 
 The flags are the fields of :class:`waterrunner.runs.TrainConfig`; the run is
 :func:`waterrunner.train.train` (see there for what it does and the run folder it writes).
-Prints the run folder. Torch and stable-baselines3 (the ``rl`` extra) are imported only by the
-handler.
+``--seeds N`` trains seeds S … S+N-1 (:func:`waterrunner.train.train_seeds`), here one after
+the other or, with ``--ray``, one Ray task per seed. Prints the run folder(s). Torch and
+stable-baselines3 (the ``rl`` extra) are imported only by the handler.
 """
 
 from __future__ import annotations
@@ -18,7 +20,14 @@ import argparse
 from typing import Any
 
 from waterrunner import runs
-from waterrunner.cli._args import UsageError, api_errors
+from waterrunner.cli._args import (
+    EXECUTION_FLAGS,
+    UsageError,
+    add_execution_options,
+    api_errors,
+    executor_from,
+    positive_int,
+)
 
 __all__ = ["add_train"]
 
@@ -35,6 +44,14 @@ def add_train(sub: Any) -> None:
         "vecnormalize.pkl, progress.csv and curves.png.",
     )
     runs.add_config_arguments(p)
+    p.add_argument(
+        "--seeds",
+        type=positive_int,
+        default=1,
+        metavar="N",
+        help="train N runs, seeds S … S+N-1 (--seed S), each as it would train alone",
+    )
+    add_execution_options(p, "training run")
     p.set_defaults(handler=_cmd_train)
 
 
@@ -44,8 +61,14 @@ def _cmd_train(args: argparse.Namespace) -> int:
     except ImportError as err:  # the rl extra is missing
         message = f"needs the rl extra (pip install 'waterrunner[rl]'): {err}"
         raise UsageError(args.prog, message) from None
-    with api_errors(args, runs.flags_of()):
+    with api_errors(args, {**runs.flags_of(), "seeds": "--seeds", **EXECUTION_FLAGS}):
         config = runs.config_from_args(args)
-        run_dir = train(config)
-    print(run_dir)
+        if args.seeds == 1 and args.ray is None and args.cache is None:
+            run_dirs = [train(config)]
+        else:
+            from waterrunner.train import train_seeds
+
+            run_dirs = train_seeds(config, args.seeds, executor_from(args))
+    for run_dir in run_dirs:
+        print(run_dir)
     return 0

@@ -23,6 +23,7 @@ from typing import Any
 
 from waterrunner._progress import ProgressFn
 from waterrunner.errors import InvalidParameterError
+from waterrunner.execution import Executor
 from waterrunner.paper import verdict
 
 __all__ = ["PARTS", "reproduce_all", "verdict_rows", "verdict_table"]
@@ -84,11 +85,13 @@ def reproduce_all(
     *,
     progress: bool | ProgressFn | None = None,
     parts: tuple[str, ...] = tuple(PARTS),
+    executor: Executor | None = None,
 ) -> dict[str, Any]:
     """Run the reproductions ``parts`` into subfolders of ``out_dir`` and write the combined
     ``report.md``, ``verdicts.md`` and ``manifest.json``; returns the manifest (``parts``: each
     part's manifest, ``missing``: parts not available in this build, ``verdicts``: every row's
-    verdict with its part, ``timings``: each part's wall time, s)."""
+    verdict with its part, ``timings``: each part's wall time, s). ``executor`` is where the
+    stability part's map runs (:func:`~waterrunner.paper.stability.reproduce_stability`)."""
     unknown = [p for p in parts if p not in PARTS]
     if unknown:
         raise InvalidParameterError(f"unknown part {unknown[0]!r} (expected one of {tuple(PARTS)})")
@@ -105,7 +108,8 @@ def reproduce_all(
             missing.append(part)
             continue
         t0 = time.perf_counter()
-        manifests[part] = fn(out / part, progress=progress)
+        extra = {"executor": executor} if part == "stability" and executor is not None else {}
+        manifests[part] = fn(out / part, progress=progress, **extra)
         timings[part] = time.perf_counter() - t0
     rows = verdict_rows({"parts": manifests})
 

@@ -33,6 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from waterrunner._progress import ProgressFn, progress_fn
+from waterrunner.execution import Executor
 from waterrunner.paper._common import (
     invalid,
     output_dir,
@@ -65,6 +66,7 @@ def reproduce_stability(
     transient_periods: int = 40,
     params: dict[str, float] | None = None,
     progress: bool | ProgressFn | None = None,
+    executor: Executor | None = None,
 ) -> dict[str, Any]:
     """Write Figs. 12 and 13 (PNG + CSV), ``report.md`` and ``manifest.json``.
 
@@ -78,6 +80,8 @@ def reproduce_stability(
         progress: ``True`` for a progress bar on stderr during the map (one step per cell,
             with elapsed time and ETA), a callable ``progress(done, total, label)``, or
             ``None``/``False`` (see :mod:`waterrunner._progress`).
+        executor: Where the map's cells run (:class:`~waterrunner.execution.Executor`: on Ray,
+            with a cache to resume from); None: here. The map is the same either way.
 
     Returns:
         A JSON-serialisable manifest: ``out_dir``, ``files`` (name → path), ``verdicts``
@@ -113,6 +117,7 @@ def reproduce_stability(
         dt=dt,
         transient_periods=transient_periods,
         progress=notify,
+        executor=executor,
         **overrides,
     )
     for key, p in plot_stability_map(out, smap, note).items():
