@@ -65,6 +65,27 @@ def test_a_feedback_loop_is_fitted_with_its_command():
     assert 6.0 < r.freq_hz < 9.0
 
 
+def test_a_loop_holding_12_hz_is_fitted_over_its_period_of_three_cycles():
+    """At 12 Hz and a 0.05 s control step, 3 crank periods are 5 control steps: the loop is
+    3T-periodic, so its map is fitted on every third section (one per period would read the
+    loop's 3-cycle as multipliers of modulus 1)."""
+    pitch_rate = _core.OBS_INDEX["ang_vel"][0] + 1
+
+    def policy(obs):
+        a = np.tile(np.array([1.0, 1.0, 1.0, 0.0], np.float32), (obs.shape[0], 1))
+        a[:, 3] += 0.05 * obs[:, pitch_rate]  # HR's offset from the pitch rate
+        return a
+
+    r = gait_floquet(policy, "water", duration_s=20.0, settle_s=5.0)
+    c = r.closed_loop
+    assert np.all(c.commands[:, 0] == 12.0) and np.ptp(c.commands[:, 3]) > 0.1
+    assert c.stride == 3 and np.allclose(np.diff(c.times), 1 / 12, atol=1e-6)
+    settled = int(np.sum(c.times < 5.0))
+    assert c.pairs == len(range(settled, len(c.times), 3)) - 1
+    assert c.classification == "stable_limit_cycle" and c.max_abs < 1.0
+    assert "of every 3 sections (the loop's period 3 T)" in r.rows()[0][3]
+
+
 def test_a_loop_that_tips_over_is_diverged_not_an_error():
     # FL, FR and HL in phase at 12 Hz with HR half a turn behind: the robot tips over on ground
     # within 2 s of the first held-out seed, before the transient is over.

@@ -9,10 +9,13 @@ Floquet multipliers of the section-to-section map two ways:
   ``duration_s`` on an endless ground or water track; the sections after ``settle_s`` — the
   25-number closed state (height, roll, pitch, heading-frame velocity, angular velocity, pad
   deflections and rates, crank tracking errors and speeds) and the command held at the
-  crossing — are fitted as X_{i+1} ≈ J X_i + b. The policy acts every control step, which is no
-  multiple of T, so the loop is only nearly periodic: the fit's relative residual says how much
-  that matters, and the loop counts as settled when its sections stop moving away from the
-  fitted fixed point.
+  crossing — are fitted as X_{i+1} ≈ J X_i + b. The policy acts every control step, in general
+  no multiple of T, so the loop is only nearly periodic: the fit's relative residual says how
+  much that matters. Where s periods are a whole number of control steps at every section (a
+  policy holding 12 Hz at 0.05 s: 3 T = 5 steps), the loop is s·T-periodic and the fit is of
+  every s-th section, X_{i+s} ≈ J X_i + b (``stride``; one section per period would read the
+  loop's s-cycle as multipliers of modulus 1). The loop counts as settled when its sections
+  stop moving away from the fitted fixed point.
 - **held command**: the command the loop settled on (the mean frequency and the circular mean
   of each offset after ``settle_s``) is held fixed, and from the loop's last section the robot
   runs a transient, then Newton shooting finds the period-T orbit and a central-difference
@@ -74,6 +77,9 @@ class ClosedLoopFit:
     growth: float
     """Scaled distance from the fixed point over the fitted sections' second half over the
     first (< 1: settling)."""
+    stride: int
+    """Sections per step of the fitted map: 1, or s where s crank periods are a whole number of
+    control steps (the loop is then s·T-periodic; the multipliers are its s·T map's)."""
     names: tuple[str, ...]
     sections: np.ndarray
     """Every section of the run (rows), in ``names`` coordinates."""
@@ -140,6 +146,7 @@ class GaitStability:
             "relative_residual": _finite(self.closed_loop.relative_residual),
             "pairs": self.closed_loop.pairs,
             "growth": _finite(self.closed_loop.growth),
+            "stride": self.closed_loop.stride,
             "end": self.closed_loop.end,
             "speed": self.closed_loop.speed,
             "cot": _finite(self.closed_loop.cot),
@@ -176,7 +183,13 @@ class GaitStability:
                 _fmt(c.max_abs),
                 f"the robot {c.end} at {c.times[-1] if c.times.size else 0.0:.1f} s"
                 if c.end
-                else f"residual {c.relative_residual:.2f}, {c.pairs} pairs, growth {c.growth:.2f}",
+                else f"residual {c.relative_residual:.2f}, {c.pairs} pairs"
+                + (
+                    f" of every {c.stride} sections (the loop's period {c.stride} T)"
+                    if c.stride > 1
+                    else ""
+                )
+                + f", growth {c.growth:.2f}",
             ),
             (
                 "held command, shooting",
@@ -327,6 +340,7 @@ def gait_floquet(
         rank=int(closed["rank"]),
         pairs=int(closed["pairs"]),
         growth=float(closed["growth"]),
+        stride=int(closed["stride"]),
         names=tuple(closed["names"]),
         sections=closed["sections"],
         times=closed["times"],

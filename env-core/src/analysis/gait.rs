@@ -24,11 +24,16 @@
 //! its section (an open cavity keeps its age), so that near the orbit P is a function of z alone,
 //! as the shooting needs; a perturbation's small shift of a seal time is the neglected part.
 //!
-//! **The closed loop is sampled.** The policy acts every `control_dt`, which is not a multiple of
-//! T, so the closed loop is not exactly T-periodic: the control clock's phase at each section is
-//! a slow input the fit cannot see. The least squares absorbs it as residual (reported), and the
-//! loop counts as settling when its sections, after the transient, stop moving away from the
-//! fitted fixed point ([`growth`] < 1): tail periodicity to 10⁻⁶ cannot happen here.
+//! **The closed loop is sampled.** The policy acts every `control_dt`, in general no multiple of
+//! T, so the closed loop is not T-periodic: the control clock's phase at each section is an
+//! input the map X_i → X_{i+1} cannot see. Where the sections keep one rhythm against the clock
+//! — s periods are a whole number of control steps, as when a policy holds one frequency (a
+//! 12 Hz command at 0.05 s: 3 T = 5 steps) — the loop is periodic with period s·T and its
+//! Poincaré map is the s-section map: the fit takes every s-th section ([`loop_stride`]; a
+//! T-section fit there would read the loop's s-cycle as multipliers of modulus 1). Otherwise the
+//! least squares absorbs the clock's phase as residual (reported). Either way the loop counts as
+//! settling when its sections, after the transient, stop moving away from the fitted fixed point
+//! ([`growth`] < 1): tail periodicity to 10⁻⁶ cannot happen here.
 
 use crate::analysis::floquet::{lstsq, max_abs, ShootingOptions};
 use crate::analysis::poincare::PeriodicSystem;
@@ -352,6 +357,8 @@ pub struct ClosedLoopRun {
     pub distance: Real,
     /// Energy drawn from the supply (J).
     pub energy: Real,
+    /// The env's control step (s): the clock the sections are held against ([`loop_stride`]).
+    pub control_dt: Real,
 }
 
 /// Run one episode of `env` reset with `seed` (the stream of a batch's robot 0 reset with
@@ -379,6 +386,7 @@ where
         end: None,
         distance: 0.0,
         energy: 0.0,
+        control_dt: env.config().control_dt,
     };
     let (x0, e0) = (state.physics.x[idx::POS], state.physics.energy_drawn());
     for _ in 0..control_steps {
@@ -437,6 +445,37 @@ pub struct ClosedLoopFit {
     /// [`growth`] of the fitted sections' scaled distance from the fixed point (second half over
     /// first half).
     pub growth: Real,
+    /// Sections per step of the fitted map ([`loop_stride`]): 1, or s where s periods are a whole
+    /// number of control steps.
+    pub stride: usize,
+}
+
+/// Most sections per step of a closed loop's map: beyond, the clock's phase repeats too rarely
+/// for a fit of a 30 s run (~40 pairs at 12 Hz with the transient left out).
+pub const MAX_LOOP_STRIDE: usize = 8;
+/// How close (in control steps) s periods must come to a whole number of control steps, at every
+/// section, for the loop to count as s·T-periodic: 10⁻³ of 0.05 s is 50 µs, one physics step at
+/// the analysis' 5e-5 s, far below a period's change when the command's frequency moves.
+pub const LOOP_PHASE_TOL: Real = 1e-3;
+
+/// The smallest s ≤ [`MAX_LOOP_STRIDE`] such that every s consecutive periods of the sections at
+/// `times` span a whole number of control steps (within [`LOOP_PHASE_TOL`]): the closed loop is
+/// then periodic with period s·T, each section in the same place against the control clock as the
+/// one s before (module docs). 1 when there is none (the clock's phase is a slow input) or too
+/// few sections.
+pub fn loop_stride(times: &[Real], control_dt: Real) -> usize {
+    if control_dt.is_nan() || control_dt <= 0.0 {
+        return 1;
+    }
+    (1..=MAX_LOOP_STRIDE)
+        .take_while(|&s| times.len() > 2 * s)
+        .find(|&s| {
+            times.windows(s + 1).all(|w| {
+                let steps = (w[s] - w[0]) / control_dt;
+                (steps - steps.round()).abs() < LOOP_PHASE_TOL
+            })
+        })
+        .unwrap_or(1)
 }
 
 /// Scaled spread (max − min over the fitted sections, per component, over its scale) below
@@ -452,7 +491,9 @@ pub const SETTLED_SPREAD: Real = 1e-2;
 /// none are given. A run that ended by tipping over, sinking or diverging left its gait: it is
 /// [`Classification::Diverged`], without multipliers, however regular its sections were before.
 pub fn fit_closed_loop(run: &ClosedLoopRun, skip: usize, rcond: Real) -> Result<ClosedLoopFit, ModelError> {
-    let samples = run.sections.get(skip..).unwrap_or(&[]).to_vec();
+    let stride = loop_stride(run.times.get(skip..).unwrap_or(&[]), run.control_dt);
+    let samples: Vec<Vec<Real>> =
+        run.sections.get(skip..).unwrap_or(&[]).iter().step_by(stride).cloned().collect();
     if matches!(run.end, Some(EpisodeEnd::Flipped | EpisodeEnd::Sank | EpisodeEnd::Diverged)) {
         return Ok(ClosedLoopFit {
             classification: Classification::Diverged,
@@ -465,6 +506,7 @@ pub fn fit_closed_loop(run: &ClosedLoopRun, skip: usize, rcond: Real) -> Result<
             relative_residual: Real::NAN,
             pairs: samples.len().saturating_sub(1),
             growth: Real::INFINITY,
+            stride,
         });
     }
     let scale = loop_scale();
@@ -490,6 +532,7 @@ pub fn fit_closed_loop(run: &ClosedLoopRun, skip: usize, rcond: Real) -> Result<
             relative_residual: 0.0,
             pairs: samples.len() - 1,
             growth: 1.0,
+            stride,
         });
     }
     let fit = lstsq(std::slice::from_ref(&samples), rcond)?;
@@ -510,6 +553,7 @@ pub fn fit_closed_loop(run: &ClosedLoopRun, skip: usize, rcond: Real) -> Result<
         relative_residual: fit.relative_residual,
         pairs: fit.pairs,
         growth: g,
+        stride,
     })
 }
 
@@ -579,6 +623,24 @@ mod tests {
         }
     }
 
+    /// The loop's period is the first whole number of crank periods that is also a whole number
+    /// of control steps; a frequency that moves, or one with no such number up to the bound,
+    /// leaves one section per step.
+    #[test]
+    fn the_loop_stride_is_where_the_crank_meets_the_control_clock() {
+        let times = |f: Real, n: usize| (0..n).map(|i| 0.0123 + i as Real / f).collect::<Vec<_>>();
+        assert_eq!(loop_stride(&times(12.0, 200), 0.05), 3); // 3 T = 0.25 s = 5 steps
+        assert_eq!(loop_stride(&times(10.0, 200), 0.05), 1); // T = 2 steps
+        assert_eq!(loop_stride(&times(8.0, 200), 0.05), 2); // 2 T = 5 steps
+        assert_eq!(loop_stride(&times(3.0, 200), 0.05), 3); // 3 T = 20 steps
+        assert_eq!(loop_stride(&times(11.06, 200), 0.05), 1); // no s ≤ 8
+        assert_eq!(loop_stride(&times(12.0, 6), 0.05), 1); // too few sections for s = 3
+        let mut moving = times(12.0, 200);
+        moving[100] += 1e-3; // one crossing 1 ms late: the frequency moved
+        assert_eq!(loop_stride(&moving, 0.05), 1);
+        assert_eq!(loop_stride(&times(12.0, 200), 0.0), 1);
+    }
+
     #[test]
     fn the_step_divides_the_period() {
         let s = GaitPoincare::new(model(), Surface::Ground, Command::trot(7.0), 6.25e-4, None).unwrap();
@@ -642,7 +704,9 @@ mod tests {
         let tipped = ClosedLoopRun { end: Some(EpisodeEnd::Flipped), ..long.clone() };
         let fit = fit_closed_loop(&tipped, 30, 1e-9).unwrap();
         assert_eq!((fit.classification, fit.multipliers.len()), (Classification::Diverged, 0));
-        assert_eq!(fit.pairs, long.sections.len() - 31);
+        // 3 periods of 1/3 s are 20 control steps of 0.05 s: every third section is fitted.
+        assert_eq!(fit.stride, 3);
+        assert_eq!(fit.pairs, (long.sections.len() - 30).div_ceil(3) - 1);
         let timed_out = ClosedLoopRun { end: Some(EpisodeEnd::Truncated), ..long.clone() };
         assert!(fit_closed_loop(&timed_out, 30, 1e-9).unwrap().classification.is_stable());
         let settled = settled_command(&run.commands).unwrap();
