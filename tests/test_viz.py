@@ -198,14 +198,8 @@ def test_rrd_has_the_entities_one_row_per_step_and_the_envs_positions(tmp_path):
     s = env.unwrapped.render_state()
     rot = rotation_matrix(s["quaternion"])
     body = {k: (np.asarray(s[k]) - s["position"]) @ rot for k in ("o2", "a", "b", "o4", "foot")}
-    legs = [
-        strip
-        for leg in range(4)
-        for strip in (
-            [body["o2"][leg], body["a"][leg], body["foot"][leg]],
-            [body["o4"][leg], body["b"][leg], body["a"][leg]],
-        )
-    ]
+    linkage = ("o2", "a", "foot", "a", "b", "o4")  # every link of the four-bar, one strip
+    legs = [[body[k][leg] for k in linkage] for leg in range(4)]
     strips = "LineStrips3D:strips"
     assert np.allclose(_row(data["/world/robot/legs"], strips, summary.steps), legs, atol=1e-6)
     pads = (np.asarray(s["pad"]) - s["position"]) @ rot

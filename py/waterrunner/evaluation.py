@@ -533,6 +533,14 @@ class Comparison:
         """Whether every episode's seed is in the held-out evaluation range."""
         return self.seed >= runs.EVAL_SEED
 
+    @property
+    def seed_kind(self) -> str:
+        """``"held-out"``, ``"validation"`` (from :data:`~waterrunner.runs.VALIDATION_SEED`,
+        what a search chooses on) or ``"training-range"`` seeds."""
+        if self.seed >= runs.VALIDATION_SEED:
+            return "validation"
+        return "held-out" if self.held_out else "training-range"
+
     def to_dict(self, episodes: bool = True) -> dict[str, Any]:
         """JSON-safe: inputs, each result's :meth:`~BaselineResult.to_dict`, the baselines'
         gaits and the policy's commands per surface."""
@@ -567,8 +575,8 @@ class Comparison:
         baselines, what it commands per surface and, given :meth:`GaitStability.summary
         <waterrunner.gait_stability.GaitStability.summary>` per terrain, the Floquet verdicts."""
         lines = [
-            f"{self.policy.label} on {_terrain_name(self.terrain)}, {self.episodes} held-out "
-            f"episodes (seeds {self.seed}…{self.seed + self.episodes - 1})",
+            f"{self.policy.label} on {_terrain_name(self.terrain)}, {self.episodes} "
+            f"{self.seed_kind} episodes (seeds {self.seed}…{self.seed + self.episodes - 1})",
             f"{'':44} {'success':>8} {'COT':>6} {'speed':>10}",
         ]
         for key, r in self.results.items():

@@ -133,7 +133,9 @@ _T = _core.RENDER_FIELDS["t"][0]
 def _body_points() -> tuple[slice, np.ndarray, np.ndarray]:
     """Where a render record holds the points drawn in the body frame — per leg O2, A, B, O4,
     the foot P (4 each), then the pads' 3 points (12), one after the other — and which of them
-    make the legs' strips O2-A-P, O4-B-A and the pads' P-Q-T, leg by leg."""
+    make the legs' strips O2-A-P-A-B-O4 (crank, coupler out to the foot and back, coupler,
+    rocker: every link of the four-bar in one strip per leg, half the strips of two) and the
+    pads' P-Q-T, leg by leg."""
     names = ("o2", "a", "b", "o4", "foot", "pad")
     fields = [_core.RENDER_FIELDS[k] for k in names]
     shapes = [tuple(shape) for _, _, shape in fields]
@@ -143,7 +145,7 @@ def _body_points() -> tuple[slice, np.ndarray, np.ndarray]:
     start, stop = fields[0][0], fields[-1][1]
     leg = np.arange(4)
     o2, a, b, o4, foot = (4 * i + leg for i in range(5))
-    legs = np.stack([o2, a, foot, o4, b, a], axis=1).ravel()  # (leg, point)
+    legs = np.stack([o2, a, foot, a, b, o4], axis=1).ravel()  # (leg, point)
     pads = 20 + np.arange(12)
     return slice(start, stop), legs, pads
 
@@ -384,7 +386,6 @@ def _stream_state(stream: rr.RecordingStream) -> _StreamState:
 
 def _styles() -> list[tuple[str, Any]]:
     """What every episode shares: colours, radii, fill modes, series names (static)."""
-    leg_colors = np.repeat(LEG_COLORS, 2, axis=0)
     styles: list[tuple[str, Any]] = [
         ("world/terrain", rr.Boxes3D.from_fields(fill_mode="solid")),
         ("world/terrain/ticks", rr.LineStrips3D.from_fields(radii=0.002, colors=(235, 235, 235))),
@@ -400,7 +401,7 @@ def _styles() -> list[tuple[str, Any]]:
             "world/follow",
             rr.Points3D([(-0.2, -0.12, -0.04), (0.2, 0.12, 0.12)], radii=1e-4, colors=(0, 0, 0, 0)),
         ),
-        ("world/robot/legs", rr.LineStrips3D.from_fields(colors=leg_colors, radii=0.0025)),
+        ("world/robot/legs", rr.LineStrips3D.from_fields(colors=LEG_COLORS, radii=0.0025)),
         ("world/robot/pads", rr.LineStrips3D.from_fields(radii=0.004)),
         (
             "world/forces/contact",
@@ -637,14 +638,14 @@ class EpisodeRecorder:
             "world/follow", indexes=index, columns=rr.Transform3D.columns(translation=ground)
         )
         # Per leg the crank O2-A, the rocker O4-B and the coupler B-A-P as two strips,
-        # O2-A-P and O4-B-A: 6 points.
+        # O2-A-P-A-B-O4: 6 points.
         legs = local[:, _LEG_POINTS]  # (n, 4 × 6, 3)
         rec.send_columns(
             "world/robot/legs",
             indexes=index,
             columns=rr.LineStrips3D.columns(
-                strips=_strips(legs.reshape(-1, 3), np.full(8 * n, 3))
-            ).partition([8] * n),
+                strips=_strips(legs.reshape(-1, 3), np.full(4 * n, 6))
+            ).partition([4] * n),
         )
         wet = f["cavity"][:, :4] != 0
         pad_colors = np.where(wet[..., None], PAD_WET, PAD_DRY).reshape(-1, 3)
