@@ -438,6 +438,7 @@ pub fn floquet_gait<'py>(
     closed.set_item("relative_residual", fit.relative_residual)?;
     closed.set_item("pairs", fit.pairs)?;
     closed.set_item("growth", fit.growth)?;
+    closed.set_item("drift_sigmas", fit.drift_sigmas)?;
     closed.set_item("stride", fit.stride)?;
     closed.set_item("control_dt", run.control_dt)?;
     d.set_item("closed_loop", closed)?;

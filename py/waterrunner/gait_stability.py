@@ -14,8 +14,10 @@ Floquet multipliers of the section-to-section map two ways:
   much that matters. Where s periods are a whole number of control steps at every section (a
   policy holding 12 Hz at 0.05 s: 3 T = 5 steps), the loop is s·T-periodic and the fit is of
   every s-th section, X_{i+s} ≈ J X_i + b (``stride``; one section per period would read the
-  loop's s-cycle as multipliers of modulus 1). The loop counts as settled when its sections
-  stop moving away from the fitted fixed point.
+  loop's s-cycle as multipliers of modulus 1). The loop counts as settled unless its sections
+  move away from the fitted fixed point: their mean scaled distance from it over the second
+  half of the fit more than 2 standard errors (batch means) above the first half's
+  (``drift_sigmas``; ``growth`` is the ratio of the two).
 - **held command**: the command the loop settled on (the mean frequency and the circular mean
   of each offset after ``settle_s``) is held fixed, and from the loop's last section the robot
   runs a transient, then Newton shooting finds the period-T orbit and a central-difference
@@ -75,8 +77,11 @@ class ClosedLoopFit:
     pairs: int
     """Section pairs fitted."""
     growth: float
-    """Scaled distance from the fixed point over the fitted sections' second half over the
-    first (< 1: settling)."""
+    """Mean scaled distance from the fixed point, the fitted sections' second half over the
+    first (< 1: still converging; about 1: settled, fluctuating about the orbit)."""
+    drift_sigmas: float
+    """The second half's mean distance above the first's in standard errors (batch means);
+    above 2 the loop moves away from its fixed point and is not settled."""
     stride: int
     """Sections per step of the fitted map: 1, or s where s crank periods are a whole number of
     control steps (the loop is then s·T-periodic; the multipliers are its s·T map's)."""
@@ -146,6 +151,7 @@ class GaitStability:
             "relative_residual": _finite(self.closed_loop.relative_residual),
             "pairs": self.closed_loop.pairs,
             "growth": _finite(self.closed_loop.growth),
+            "drift_sigmas": _finite(self.closed_loop.drift_sigmas),
             "stride": self.closed_loop.stride,
             "end": self.closed_loop.end,
             "speed": self.closed_loop.speed,
@@ -189,7 +195,7 @@ class GaitStability:
                     if c.stride > 1
                     else ""
                 )
-                + f", growth {c.growth:.2f}",
+                + f", growth {c.growth:.2f} ({c.drift_sigmas:+.1f} σ)",
             ),
             (
                 "held command, shooting",
@@ -340,6 +346,7 @@ def gait_floquet(
         rank=int(closed["rank"]),
         pairs=int(closed["pairs"]),
         growth=float(closed["growth"]),
+        drift_sigmas=float(closed["drift_sigmas"]),
         stride=int(closed["stride"]),
         names=tuple(closed["names"]),
         sections=closed["sections"],

@@ -32,12 +32,15 @@
 //! Poincaré map is the s-section map: the fit takes every s-th section ([`loop_stride`]; a
 //! T-section fit there would read the loop's s-cycle as multipliers of modulus 1). Otherwise the
 //! least squares absorbs the clock's phase as residual (reported). Either way the loop counts as
-//! settling when its sections, after the transient, stop moving away from the fitted fixed point
-//! ([`growth`] < 1): tail periodicity to 10⁻⁶ cannot happen here.
+//! settled unless its sections, after the transient, move away from the fitted fixed point
+//! ([`drift`]: the mean scaled distance of the second half above the first's by more than twice
+//! its standard error): tail periodicity to 10⁻⁶ cannot happen here, and a loop that has settled
+//! onto its orbit fluctuates about it (the clock's phase, contact events), so that any ratio of
+//! the two halves is as often above 1 as below.
 
 use crate::analysis::floquet::{lstsq, max_abs, ShootingOptions};
 use crate::analysis::poincare::PeriodicSystem;
-use crate::analysis::stability::{classify, growth, Classification, FloquetOptions, Method, Samples};
+use crate::analysis::stability::{classify, Classification, FloquetOptions, Method, Samples};
 use crate::drive::motor::wrap_pi;
 use crate::drive::Command;
 use crate::dynamics::water::Cavity;
@@ -442,12 +445,65 @@ pub struct ClosedLoopFit {
     pub relative_residual: Real,
     /// Section pairs fitted.
     pub pairs: usize,
-    /// [`growth`] of the fitted sections' scaled distance from the fixed point (second half over
-    /// first half).
+    /// The fitted sections' mean scaled distance from the fixed point, second half over first
+    /// ([`drift`]).
     pub growth: Real,
+    /// The second half's mean distance above the first's, in standard errors ([`drift`]); the
+    /// loop moves away from its fixed point when this exceeds [`DRIFT_SIGMAS`].
+    pub drift_sigmas: Real,
     /// Sections per step of the fitted map ([`loop_stride`]): 1, or s where s periods are a whole
     /// number of control steps.
     pub stride: usize,
+}
+
+/// Blocks each half of the fitted sections is cut into for [`drift`]'s standard error (batch
+/// means: consecutive sections are correlated, blocks of a quarter of a half nearly are not).
+pub const DRIFT_BLOCKS: usize = 4;
+/// Standard errors by which the second half's mean distance from the fixed point must exceed the
+/// first's for the loop to count as moving away (about 2.5 % of settled loops would by chance).
+pub const DRIFT_SIGMAS: Real = 2.0;
+
+/// How the fitted `samples` move relative to `center`: the scaled (max-norm over `scale`)
+/// distance of each from it, averaged over the first and the second half; returns (second mean /
+/// first mean, the difference in standard errors). Each half's standard error is that of its
+/// [`DRIFT_BLOCKS`] block means. Fewer than 2 sections per block: (ratio, 0), no evidence. A loop
+/// still converging has a ratio below 1; one settled onto its orbit, about 1 and a few standard
+/// errors either way; one leaving it, many standard errors above.
+pub fn drift(samples: &[Vec<Real>], center: &[Real], scale: &[Real]) -> (Real, Real) {
+    let dist: Vec<Real> = samples
+        .iter()
+        .map(|s| s.iter().zip(center).zip(scale).map(|((a, b), w)| ((a - b) / w).abs()).fold(0.0, Real::max))
+        .collect();
+    let half = dist.len() / 2;
+    let mean = |v: &[Real]| v.iter().sum::<Real>() / v.len().max(1) as Real;
+    let (first, second) = (&dist[..half], &dist[half..half * 2]);
+    let (m1, m2) = (mean(first), mean(second));
+    let ratio = if m1 > 0.0 {
+        m2 / m1
+    } else if m2 > 0.0 {
+        Real::INFINITY
+    } else {
+        1.0
+    };
+    let size = half / DRIFT_BLOCKS;
+    if size < 2 {
+        return (ratio, 0.0);
+    }
+    let var_of_mean = |v: &[Real]| {
+        let blocks: Vec<Real> = v.chunks_exact(size).take(DRIFT_BLOCKS).map(mean).collect();
+        let mu = mean(&blocks);
+        let k = blocks.len() as Real;
+        blocks.iter().map(|b| (b - mu) * (b - mu)).sum::<Real>() / (k - 1.0) / k
+    };
+    let se = (var_of_mean(first) + var_of_mean(second)).sqrt();
+    let sigmas = if se > 0.0 {
+        (m2 - m1) / se
+    } else if m2 > m1 {
+        Real::INFINITY
+    } else {
+        0.0
+    };
+    (ratio, sigmas)
 }
 
 /// Most sections per step of a closed loop's map: beyond, the clock's phase repeats too rarely
@@ -506,6 +562,7 @@ pub fn fit_closed_loop(run: &ClosedLoopRun, skip: usize, rcond: Real) -> Result<
             relative_residual: Real::NAN,
             pairs: samples.len().saturating_sub(1),
             growth: Real::INFINITY,
+            drift_sigmas: Real::INFINITY,
             stride,
         });
     }
@@ -532,6 +589,7 @@ pub fn fit_closed_loop(run: &ClosedLoopRun, skip: usize, rcond: Real) -> Result<
             relative_residual: 0.0,
             pairs: samples.len() - 1,
             growth: 1.0,
+            drift_sigmas: 0.0,
             stride,
         });
     }
@@ -539,9 +597,10 @@ pub fn fit_closed_loop(run: &ClosedLoopRun, skip: usize, rcond: Real) -> Result<
     let fixed_point = fit.fixed_point.as_slice().to_vec();
     let m = max_abs(&fit.multipliers);
     let finite = fixed_point.iter().all(|v| v.is_finite());
-    let g = if finite { growth(&samples, &fixed_point, &scale) } else { Real::INFINITY };
+    let (g, sigmas) =
+        if finite { drift(&samples, &fixed_point, &scale) } else { (Real::INFINITY, Real::INFINITY) };
     let orbit = finite.then_some((fixed_point.as_slice(), m));
-    let classification = classify(&samples, &scale, None, orbit, g < 1.0, false);
+    let classification = classify(&samples, &scale, None, orbit, sigmas <= DRIFT_SIGMAS, false);
     Ok(ClosedLoopFit {
         classification,
         multipliers: fit.multipliers,
@@ -553,6 +612,7 @@ pub fn fit_closed_loop(run: &ClosedLoopRun, skip: usize, rcond: Real) -> Result<
         relative_residual: fit.relative_residual,
         pairs: fit.pairs,
         growth: g,
+        drift_sigmas: sigmas,
         stride,
     })
 }
@@ -621,6 +681,29 @@ mod tests {
         for (a, b) in z.iter().zip(&zt) {
             assert!((a - b).abs() < 1e-12, "{a} vs {b}");
         }
+    }
+
+    /// A settled loop's fluctuations are no drift; a converging loop's shrink; a loop leaving
+    /// its fixed point drifts by many standard errors.
+    #[test]
+    fn drift_tells_a_loop_leaving_its_orbit_from_one_fluctuating_about_it() {
+        let mut rng = Rng::for_robot(7, 0);
+        let noise = |rng: &mut Rng| (0..3).map(|_| 2.0 * rng.unit() - 1.0).collect::<Vec<Real>>();
+        let (center, scale) = (vec![0.0; 3], vec![1.0; 3]);
+        let stationary: Vec<Vec<Real>> = (0..200).map(|_| noise(&mut rng)).collect();
+        let (ratio, sigmas) = drift(&stationary, &center, &scale);
+        assert!((ratio - 1.0).abs() < 0.1 && sigmas.abs() < DRIFT_SIGMAS, "{ratio} {sigmas}");
+        let leaving: Vec<Vec<Real>> = stationary
+            .iter()
+            .enumerate()
+            .map(|(i, z)| z.iter().map(|v| v * (1.0 + i as Real / 50.0)).collect())
+            .collect();
+        let (ratio, sigmas) = drift(&leaving, &center, &scale);
+        assert!(ratio > 1.5 && sigmas > DRIFT_SIGMAS, "{ratio} {sigmas}");
+        let converging: Vec<Vec<Real>> = leaving.iter().rev().cloned().collect();
+        let (ratio, sigmas) = drift(&converging, &center, &scale);
+        assert!(ratio < 0.7 && sigmas < -DRIFT_SIGMAS, "{ratio} {sigmas}");
+        assert_eq!(drift(&stationary[..10], &center, &scale).1, 0.0); // too few to tell
     }
 
     /// The loop's period is the first whole number of crank periods that is also a whole number
