@@ -121,6 +121,12 @@ def test_the_command_reports_both_estimates(capsys):
         (["--policy", "pronk@3", "--duration", "5", "--settle", "6"], "--settle"),
         (["--policy", "walk@3"], "--policy"),
         (["--policy", "pronk@3", "--dt", "-1"], "--dt"),
+        (["--policy", "pronk@3", "--seed", "-1"], "--seed"),
+        # 8 s at 3 Hz after the settling time: 8 sections of every third, too few to fit
+        (
+            ["--policy", "pronk@3", "--duration", "12", "--settle", "4", "--seed", "1000001"],
+            "--duration",
+        ),
         (["--freq", "5"], "--ei"),
     ],
 )

@@ -593,6 +593,22 @@ pub fn fit_closed_loop(run: &ClosedLoopRun, skip: usize, rcond: Real) -> Result<
             stride,
         });
     }
+    if samples.len() < LOOP_DIM + 2 {
+        let every = if stride > 1 {
+            format!(" (one in {stride}: the loop's period is {stride} T)")
+        } else {
+            String::new()
+        };
+        return Err(ModelError::option(
+            "duration_s",
+            run.times.last().copied().unwrap_or(0.0),
+            &format!(
+                "leaves {} sections after the settling time{every}; the fit needs {}: run longer",
+                samples.len(),
+                LOOP_DIM + 2
+            ),
+        ));
+    }
     let fit = lstsq(std::slice::from_ref(&samples), rcond)?;
     let fixed_point = fit.fixed_point.as_slice().to_vec();
     let m = max_abs(&fit.multipliers);

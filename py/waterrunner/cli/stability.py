@@ -47,6 +47,7 @@ from waterrunner.cli._args import (
 from waterrunner.errors import InvalidParameterError
 from waterrunner.gait_stability import GAIT_TERRAINS
 from waterrunner.planar import FRICTION_MODES
+from waterrunner.runs import EVAL_SEED, VALIDATION_SEED
 from waterrunner.stability import METHODS, SAMPLES, STATES, FloquetResult, floquet, stability_map
 
 __all__ = ["add_stability", "add_stability_map"]
@@ -141,6 +142,14 @@ def add_stability(sub: Any) -> None:
         metavar="S",
         help="with --policy: transient left out, s (default: 10)",
     )
+    p.add_argument(
+        "--seed",
+        type=int,
+        default=EVAL_SEED,
+        metavar="S",
+        help=f"with --policy: the episode's seed (default {EVAL_SEED}, the first held-out seed; "
+        f"validation seeds from {VALIDATION_SEED})",
+    )
     k_d = _core.default_params()["k_d"]
     p.add_argument(
         "--kd", type=finite_float, default=k_d, help=f"PRBM joint damping, N m s (default {k_d:g})"
@@ -189,6 +198,7 @@ def _cmd_gait(args: argparse.Namespace) -> int:
         "terrain": "--terrain",
         "duration_s": "--duration",
         "settle_s": "--settle",
+        "seed": "--seed",
         "dt": "--dt",
     }
     with api_errors(args, flags, {}):
@@ -197,6 +207,7 @@ def _cmd_gait(args: argparse.Namespace) -> int:
             args.terrain,
             duration_s=args.duration,
             settle_s=args.settle,
+            seed=args.seed,
             **({} if args.dt is None else {"dt": args.dt}),
         )
     if args.json:
