@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tiny_run import TINY_RUN
 
 from waterrunner import _core, stability
 from waterrunner.baselines import grid
@@ -454,28 +455,8 @@ def test_a_node_without_waterrunner_is_a_clear_error(tmp_path):
 # --------------------------------------------------------------------------------------------
 # training seeds and the hyperparameter search
 
-#: A training run of 2 robots x 64 steps x 2 rollouts = 256 env steps, evaluated on 2 episodes.
-TINY_TRAIN = [
-    "--timesteps",
-    "256",
-    "--num-envs",
-    "2",
-    "--hyperparam",
-    "n_steps=64",
-    "--hyperparam",
-    "batch_size=64",
-    "--hyperparam",
-    "n_epochs=1",
-    "--eval-freq",
-    "128",
-    "--eval-episodes",
-    "2",
-    "--checkpoint-freq",
-    "0",
-    "--env-kwarg",
-    "max_episode_steps=20",
-    "--no-progress",
-]
+#: The tests' tiny training run, without checkpoints.
+TINY_TRAIN = [*TINY_RUN, "--checkpoint-freq", "0"]
 #: What a run's learning curve says, without its timings.
 _TIMINGS = ("wall_s", "rollout_s", "update_s", "eval_s")
 

@@ -25,6 +25,7 @@ import pytest
 pytest.importorskip("stable_baselines3")
 
 from stable_baselines3 import PPO  # noqa: E402
+from tiny_run import TINY_RUN  # noqa: E402
 
 from waterrunner import _yaml, runs  # noqa: E402
 from waterrunner._json import jsonable  # noqa: E402
@@ -40,30 +41,9 @@ from waterrunner.viz.policies import FixedGait  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-#: A run of 2 robots x 64 steps x 2 rollouts = 256 env steps, evaluated on 2 episodes.
-TINY = [
-    "--timesteps",
-    "256",
-    "--num-envs",
-    "2",
-    "--hyperparam",
-    "n_steps=64",
-    "--hyperparam",
-    "batch_size=64",
-    "--hyperparam",
-    "n_epochs=1",
-    "--eval-freq",
-    "128",
-    "--eval-episodes",
-    "2",
-    "--checkpoint-freq",
-    "128",
-    "--env-kwarg",
-    "max_episode_steps=20",
-    "--env-kwarg",
-    'reward={"energy": 0.1}',
-    "--no-progress",
-]
+#: A run of 2 robots x 64 steps x 2 rollouts = 256 env steps, evaluated on 2 episodes, with
+#: checkpoints and an energy weight to find in the run folder.
+TINY = [*TINY_RUN, "--checkpoint-freq", "128", "--env-kwarg", 'reward={"energy": 0.1}']
 
 
 def run_cli(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:

@@ -523,6 +523,7 @@ def _train_units(
     ``out`` — a Ray worker's disk may be another machine's. ``tick`` is None on Ray: there the
     run reports a line per evaluation, which Ray prints on the driver."""
     packed = []
+    steps = context.config["timesteps"] or context.hyperparams.n_timesteps  # a seed's weight
     for i, seed in enumerate(seeds):
         with tempfile.TemporaryDirectory(prefix="waterrunner-train-") as tmp:
             fields = {**context.config, "seed": int(seed), "out": tmp}
@@ -536,7 +537,7 @@ def _train_units(
             )
             packed.append((run_dir.name, _pack(run_dir)))
         if tick is not None:
-            tick(i + 1, i)
+            tick((i + 1) * steps, i)
     return packed
 
 

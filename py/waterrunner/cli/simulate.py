@@ -72,6 +72,14 @@ _SIMULATE_FLAGS = {
     "record_every": "--record-every",
 }
 
+#: What the ground and the water summaries share: the window and the pads' largest deflection.
+_WINDOW_FIELDS: tuple[Field, ...] = (
+    ("window_start", "s", "start of the summary window", "none"),
+    ("window_end", "s", "end of the summary window", "none"),
+    ("max_abs_theta_t", "rad", "largest |theta_t|", "none"),
+)
+_DT_FIELD: Field = ("dt", "s", "integration step used", "none")
+
 #: The summaries, in print order.
 _SUMMARY_FIELDS: tuple[Field, ...] = (
     ("distance_per_step", "m", "distance per step (one footfall of a pair)", "none"),
@@ -84,11 +92,9 @@ _SUMMARY_FIELDS: tuple[Field, ...] = (
         "time to steady state (2 % criterion)",
         "not reached (no steady state in the run)",
     ),
-    ("window_start", "s", "start of the summary window", "none"),
-    ("window_end", "s", "end of the summary window", "none"),
-    ("max_abs_theta_t", "rad", "largest |theta_t|", "none"),
+    *_WINDOW_FIELDS,
     ("prbm_exceeded_fraction", "", "fraction of steps with |theta_t| > 60 deg", "none"),
-    ("dt", "s", "integration step used", "none"),
+    _DT_FIELD,
     ("steps_per_period", "", "integration steps per crank period", "none"),
 )
 
@@ -224,10 +230,8 @@ _WATER_FIELDS: tuple[Field, ...] = (
     ("lift_to_weight", "", "mean water lift on the legs / weight M g, steady window", "none"),
     ("mean_lift", "N", "mean water lift on the legs, steady window", "none"),
     ("peak_pressure", "Pa", "largest pad pressure D (Eq. 14) in the window", "none"),
-    ("window_start", "s", "start of the summary window", "none"),
-    ("window_end", "s", "end of the summary window", "none"),
-    ("max_abs_theta_t", "rad", "largest |theta_t|", "none"),
-    ("dt", "s", "integration step used", "none"),
+    *_WINDOW_FIELDS,
+    _DT_FIELD,
 )
 
 
