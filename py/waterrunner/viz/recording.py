@@ -31,7 +31,8 @@ entity                        content
 ``world/robot/tail``          the tail rod and its pad, in the body frame
 ``world/forces/contact``      ground forces (yellow), one arrow per leg / tail / body at its point
 ``world/forces/water``        water forces (white), likewise
-``world/com_trail``           the COM's path so far in the episode (thinned)
+``world/com_trail``           the COM's path since the last whole block of ``TRAIL_BLOCK`` rows
+``world/com_trail/past``      the COM's path up to that block's end (both at every row logged)
 ``plots/height``              COM height (m)
 ``plots/forward_speed``       mean forward speed over the step (m/s)
 ``plots/command``             commanded frequency (Hz) and phase offsets of FR, HL, HR (rad)
@@ -114,8 +115,12 @@ SERIES_NAMES = {
     "plots/reward": ["forward", "energy", "attitude", "alive", "total"],
     "plots/power": ["power"],
 }
-#: Most points of the COM trail in one row (it is thinned, by powers of two, beyond that).
-TRAIL_POINTS = 64
+#: The COM trail, at full resolution, is two strips: ``world/com_trail/past`` from the reset to
+#: the last row whose index is a multiple of ``TRAIL_BLOCK`` (sent only at those rows) and
+#: ``world/com_trail`` from there to the current row (sent every row, at most ``TRAIL_BLOCK``
+#: points). A 400-step episode sends 9,000 points of trail, half of what one strip per row
+#: thinned to 33–65 points sent.
+TRAIL_BLOCK = 32
 #: Room drawn around the stretch the robot has covered, in x and y (m). The terrain depends on
 #: x only; it is drawn where the robot went (and over the whole track when the track ends),
 #: and redrawn when the robot nears its edge.
@@ -291,20 +296,21 @@ def _strips(points: np.ndarray, lengths: np.ndarray) -> pa.Array:
 
 
 @functools.lru_cache(maxsize=16)
-def _trail_picks(first: int, n: int) -> tuple[np.ndarray, np.ndarray]:
+def _trail_picks(first: int, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """For the rows ``first`` … ``first + n - 1`` (k counted from the reset): which COM
-    positions make row k's trail — every stride-th one before it, then its own; the stride
-    doubles each time k doubles past ``TRAIL_POINTS`` — and how many per row. The same every
-    episode of the same length, so kept."""
+    positions make row k's recent strip (those from the last multiple of ``TRAIL_BLOCK`` up to
+    k) and how many per row; then the rows (within the n) that re-send the past strip — k a
+    multiple of ``TRAIL_BLOCK``, the past from the reset to k (empty at the reset) — and how
+    many positions each of those has. The same every episode of the same length, so kept."""
     k = np.arange(first, first + n)
-    ratio = np.maximum(k, 1) / TRAIL_POINTS
-    stride = np.where(k > TRAIL_POINTS, 2 ** np.ceil(np.log2(ratio)), 1).astype(np.int64)
-    counts = -(-k // stride) + 1  # arange(0, k, stride), then k
-    row = np.repeat(np.arange(n), counts)
-    within = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
-    picks = np.where(within == counts[row] - 1, k[row], within * stride[row])
-    picks.flags.writeable = counts.flags.writeable = False
-    return picks, counts
+    counts = k % TRAIL_BLOCK + 1
+    starts = np.repeat(k - counts + 1, counts)
+    picks = starts + np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    past_rows = np.flatnonzero(k % TRAIL_BLOCK == 0)
+    past_counts = np.where(k[past_rows] > 0, k[past_rows] + 1, 0)
+    for a in (picks, counts, past_rows, past_counts):
+        a.flags.writeable = False
+    return picks, counts, past_rows, past_counts
 
 
 @functools.lru_cache(maxsize=8)
@@ -412,6 +418,7 @@ def _styles() -> list[tuple[str, Any]]:
             rr.Arrows3D.from_fields(colors=WATER_FORCE_COLOR, radii=FORCE_RADIUS),
         ),
         ("world/com_trail", rr.LineStrips3D.from_fields(colors=TRAIL_COLOR, radii=0.0015)),
+        ("world/com_trail/past", rr.LineStrips3D.from_fields(colors=TRAIL_COLOR, radii=0.0015)),
     ]
     for path, names in SERIES_NAMES.items():
         colors = SERIES_COLORS.get(path, [(240, 240, 240)])
@@ -587,12 +594,27 @@ class EpisodeRecorder:
         for path, column in zip(("body", "tail", "tail/pad"), columns, strict=True):
             rec.send_columns(f"world/robot/{path}", indexes=index, columns=column)
 
-    def _trail_rows(self, pos: np.ndarray) -> pa.Array:
-        """The trails of the rows whose COM positions are ``pos``, following those sent."""
+    def _log_trail(
+        self, pos: np.ndarray, steps: np.ndarray, t: np.ndarray, index: list[rr.TimeColumn]
+    ) -> None:
+        """The COM trail of the rows whose positions are ``pos`` (following those sent; their
+        steps, times (s) and ``index``): the recent strip every row, the past one where it
+        changes."""
         first = len(self._trail)
         self._trail = np.concatenate([self._trail, pos.astype(np.float32)])
-        picks, counts = _trail_picks(first, len(pos))
-        return _strips(self._trail[picks], counts)
+        picks, counts, past_rows, past_counts = _trail_picks(first, len(pos))
+        rec = self.stream
+        strips = _strips(self._trail[picks], counts)
+        columns = rr.LineStrips3D.columns(strips=strips).partition([1] * len(pos))
+        rec.send_columns("world/com_trail", indexes=index, columns=columns)
+        if len(past_rows):
+            past = np.concatenate([np.arange(c) for c in past_counts])
+            strips = _strips(self._trail[past], past_counts[past_counts > 0])
+            columns = rr.LineStrips3D.columns(strips=strips).partition(
+                (past_counts > 0).astype(np.int64)
+            )
+            at = self._index(steps[past_rows], t[past_rows])
+            rec.send_columns("world/com_trail/past", indexes=at, columns=columns)
 
     def flush(self) -> None:
         """Send the buffered rows (one ``send_columns`` per entity)."""
@@ -667,11 +689,7 @@ class EpisodeRecorder:
                     origins=points[keep], vectors=forces[keep] * self.force_scale
                 ).partition(keep.sum(axis=1)),
             )
-        rec.send_columns(
-            "world/com_trail",
-            indexes=index,
-            columns=rr.LineStrips3D.columns(strips=self._trail_rows(pos)).partition([1] * n),
-        )
+        self._log_trail(pos, steps, f["t"], index)
         h0 = _OBS["height"][0]
         c0, c1 = _OBS["command"]
         command = obs[:, c0:c1]
