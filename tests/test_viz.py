@@ -43,18 +43,14 @@ TROT = FixedGait("trot", 9.0)
 FAST = {"terrain": "water", "control_dt": 0.0125, "initial_freq_hz": 9.0}
 ENTITIES = {
     "/world/terrain",
-    "/world/terrain/ticks",
     "/world/follow",
     "/world/robot",
     "/world/robot/body",
     "/world/robot/legs",
     "/world/robot/pads",
-    "/world/robot/tail",
-    "/world/robot/tail/pad",
     "/world/forces/contact",
     "/world/forces/water",
     "/world/com_trail",
-    "/world/com_trail/past",
     "/plots/height",
     "/plots/forward_speed",
     "/plots/command",
@@ -94,32 +90,10 @@ def _row(batches: list, name: str, step: int) -> np.ndarray:
     raise KeyError((name, step))
 
 
-def _latest(batches: list, name: str, step: int) -> np.ndarray:
-    """Component ``name`` of an entity as the viewer shows it at ``step``: its last row at or
-    before it."""
-    rows = [
-        (at, value)
-        for rb in batches
-        if name in rb.schema.names
-        for at, value in zip(
-            rb.column("step").to_pylist(), rb.column(name).to_pylist(), strict=True
-        )
-        if at is not None and at <= step
-    ]
-    return np.array(max(rows, key=lambda r: r[0])[1], dtype=object)
-
-
 def _trail(data: dict[str, list], step: int) -> np.ndarray:
-    """The COM trail shown at ``step``: the past strip, then the recent one (which starts where
-    the past ends)."""
-    strips = "LineStrips3D:strips"
-    past = [np.array(p, float) for p in _latest(data["/world/com_trail/past"], strips, step)]
-    (recent,) = _latest(data["/world/com_trail"], strips, step)
-    recent = np.array(recent, float)
-    if past:
-        assert np.array_equal(past[0][-1], recent[0]), "the strips meet"
-        return np.concatenate([past[0][:-1], recent])
-    return recent
+    """The COM trail at ``step`` (one strip)."""
+    (strip,) = _row(data["/world/com_trail"], "LineStrips3D:strips", step)
+    return np.array(strip, float)
 
 
 def _steps(batches: list, timeline: str = "step") -> list[int]:
@@ -233,26 +207,38 @@ def test_rrd_has_the_entities_one_row_per_step_and_the_envs_positions(tmp_path):
     assert np.allclose(_row(data["/world/robot/legs"], strips, summary.steps), legs, atol=1e-6)
     pads = (np.asarray(s["pad"]) - s["position"]) @ rot
     assert np.allclose(_row(data["/world/robot/pads"], strips, summary.steps), pads, atol=1e-6)
-    # The COM trail at every row: the whole path since the reset, at full resolution.
-    path32 = np.array(positions, dtype=np.float32)
-    for k in (0, 1, 31, 32, 33, 59, 60):
-        assert np.array_equal(_trail(data, k), path32[: k + 1]), k
     # The episode's own timeline, "episode-0000", holds the same rows, at the sim time.
     assert _steps(data["/world/robot"], "episode-0000") == _steps(data["/world/robot"], "sim_time")
     _verify(path)
 
 
-def test_the_next_episode_starts_its_trail_afresh(tmp_path):
+def _expected_trail(path: np.ndarray, k: int) -> np.ndarray:
+    """Row k's trail by its definition: the last 32 positions up to k's, after those before
+    them taken every s-th, s the least power of two that leaves at most 32."""
+    recent, older = path[max(0, k - 31) : k + 1], path[: max(0, k - 31)]
+    stride = 1
+    while -(-len(older) // stride) > 32:
+        stride *= 2
+    return np.concatenate([older[::stride], recent])
+
+
+def test_the_com_trail_is_exact_near_the_robot_thinned_before_and_new_each_episode(tmp_path):
     path = tmp_path / "two.rrd"
     stream = open_stream(path)
-    for n, seed in ((40, 5), (3, 6)):
+    for n, seed in ((150, 5), (3, 6)):
         env = gym.make("WaterRunner-v0", max_episode_steps=n, **FAST)
         record_episode(env, TROT, stream, seed=seed)
     stream.disconnect()
     data = _read(path)
-    _, positions = _run(gym.make("WaterRunner-v0", max_episode_steps=3, **FAST), 3, seed=6)
-    for k in range(4):  # the second episode's rows are steps 41 … 44 of the stream
-        assert np.array_equal(_trail(data, 41 + k), np.array(positions[: k + 1], np.float32))
+    first = np.array(_run(gym.make("WaterRunner-v0", max_episode_steps=150, **FAST), 150, 5)[1])
+    for k in (0, 1, 31, 32, 33, 64, 65, 97, 150):
+        expected = _expected_trail(first.astype(np.float32), k)
+        assert np.array_equal(_trail(data, k), expected), k
+    assert len(_trail(data, 150)) == 32 + 30  # 119 older positions every 4th
+    # The next episode (steps 151 … 154 of the stream) starts its trail at its own reset.
+    second = np.array(_run(gym.make("WaterRunner-v0", max_episode_steps=3, **FAST), 3, 6)[1])
+    for k in range(4):
+        assert np.array_equal(_trail(data, 151 + k), second[: k + 1].astype(np.float32))
 
 
 def test_one_stream_takes_many_episodes_each_on_its_timeline(tmp_path):

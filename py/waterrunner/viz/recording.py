@@ -22,17 +22,14 @@ What is logged (world frame: x forward, y left, z up, the surface at z = 0):
 ============================  ===============================================================
 entity                        content
 ============================  ===============================================================
-``world/terrain``             ground strips (brown) and water areas (blue)
-``world/terrain/ticks``       a line across the track every 0.5 m
+``world/terrain``             ground strips (brown), water areas (blue), a line across every 0.5 m
 ``world/robot``               the body pose (``Transform3D``: COM position, quaternion)
-``world/robot/body``          the body box, in the body frame
+``world/robot/body``          the body box, the tail rod and the tail's pad, in the body frame
 ``world/robot/legs``          per leg the crank O2–A, the rocker O4–B, the coupler B–A–P
 ``world/robot/pads``          per leg the deflected pad P–Q–T (cyan while in the water)
-``world/robot/tail``          the tail rod and its pad, in the body frame
 ``world/forces/contact``      ground forces (yellow), one arrow per leg / tail / body at its point
 ``world/forces/water``        water forces (white), likewise
-``world/com_trail``           the COM's path since the last whole block of ``TRAIL_BLOCK`` rows
-``world/com_trail/past``      the COM's path up to that block's end (both at every row logged)
+``world/com_trail``           the COM's path so far in the episode
 ``plots/height``              COM height (m)
 ``plots/forward_speed``       mean forward speed over the step (m/s)
 ``plots/command``             commanded frequency (Hz) and phase offsets of FR, HL, HR (rad)
@@ -52,6 +49,7 @@ from __future__ import annotations
 
 import functools
 import math
+import operator
 import weakref
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -115,12 +113,10 @@ SERIES_NAMES = {
     "plots/reward": ["forward", "energy", "attitude", "alive", "total"],
     "plots/power": ["power"],
 }
-#: The COM trail, at full resolution, is two strips: ``world/com_trail/past`` from the reset to
-#: the last row whose index is a multiple of ``TRAIL_BLOCK`` (sent only at those rows) and
-#: ``world/com_trail`` from there to the current row (sent every row, at most ``TRAIL_BLOCK``
-#: points). A 400-step episode sends 9,000 points of trail, half of what one strip per row
-#: thinned to 33–65 points sent.
-TRAIL_BLOCK = 32
+#: The COM trail of a row is one strip: the last ``TRAIL_RECENT`` rows' positions, then every
+#: position before them thinned (by powers of two) to at most ``TRAIL_RECENT`` points. Near the
+#: robot the path is at full resolution, and a row sends at most 2 ``TRAIL_RECENT`` + 1 points.
+TRAIL_RECENT = 32
 #: Room drawn around the stretch the robot has covered, in x and y (m). The terrain depends on
 #: x only; it is drawn where the robot went (and over the whole track when the track ends),
 #: and redrawn when the robot nears its edge.
@@ -130,6 +126,7 @@ _OBS = dict(_core.OBS_INDEX)
 _REWARD_TERMS = ("reward_forward", "reward_energy", "reward_attitude", "reward_alive")
 #: The info entries kept per row, after its step, reward and distance.
 _INFO_VALUES = (*_REWARD_TERMS, "forward_speed", "power")
+_info_values = operator.itemgetter(*_INFO_VALUES)
 _VALUES_AT = 3
 #: Where the time sits in a render record.
 _T = _core.RENDER_FIELDS["t"][0]
@@ -296,21 +293,25 @@ def _strips(points: np.ndarray, lengths: np.ndarray) -> pa.Array:
 
 
 @functools.lru_cache(maxsize=16)
-def _trail_picks(first: int, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _trail_picks(first: int, n: int) -> tuple[np.ndarray, np.ndarray]:
     """For the rows ``first`` … ``first + n - 1`` (k counted from the reset): which COM
-    positions make row k's recent strip (those from the last multiple of ``TRAIL_BLOCK`` up to
-    k) and how many per row; then the rows (within the n) that re-send the past strip — k a
-    multiple of ``TRAIL_BLOCK``, the past from the reset to k (empty at the reset) — and how
-    many positions each of those has. The same every episode of the same length, so kept."""
+    positions make row k's trail — every stride-th one of those before the last
+    ``TRAIL_RECENT``, the stride the least power of two that keeps them to ``TRAIL_RECENT``
+    points, then the last ``TRAIL_RECENT`` up to k's own — and how many per row. The same every
+    episode of the same length, so kept."""
     k = np.arange(first, first + n)
-    counts = k % TRAIL_BLOCK + 1
-    starts = np.repeat(k - counts + 1, counts)
-    picks = starts + np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
-    past_rows = np.flatnonzero(k % TRAIL_BLOCK == 0)
-    past_counts = np.where(k[past_rows] > 0, k[past_rows] + 1, 0)
-    for a in (picks, counts, past_rows, past_counts):
-        a.flags.writeable = False
-    return picks, counts, past_rows, past_counts
+    recent = np.minimum(k + 1, TRAIL_RECENT)
+    older = k + 1 - recent  # positions 0 … older - 1 come before the recent ones
+    stride = 2 ** np.ceil(np.log2(np.maximum(older, 1) / TRAIL_RECENT)).clip(0).astype(np.int64)
+    thinned = -(-older // stride)
+    counts = thinned + recent
+    row = np.repeat(np.arange(n), counts)
+    within = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    picks = np.where(
+        within < thinned[row], within * stride[row], older[row] + within - thinned[row]
+    )
+    picks.flags.writeable = counts.flags.writeable = False
+    return picks, counts
 
 
 @functools.lru_cache(maxsize=8)
@@ -394,11 +395,13 @@ def _styles() -> list[tuple[str, Any]]:
     """What every episode shares: colours, radii, fill modes, series names (static)."""
     styles: list[tuple[str, Any]] = [
         ("world/terrain", rr.Boxes3D.from_fields(fill_mode="solid")),
-        ("world/terrain/ticks", rr.LineStrips3D.from_fields(radii=0.002, colors=(235, 235, 235))),
+        # The ticks, on the terrain's entity.
+        ("world/terrain", rr.LineStrips3D.from_fields(radii=0.002, colors=(235, 235, 235))),
+        # The body box, the tail rod and the tail's pad: one entity, three archetypes.
         ("world/robot/body", rr.Boxes3D.from_fields(colors=(80, 80, 90), fill_mode="solid")),
-        ("world/robot/tail", rr.LineStrips3D.from_fields(radii=0.003, colors=(60, 60, 60))),
+        ("world/robot/body", rr.LineStrips3D.from_fields(radii=0.003, colors=(60, 60, 60))),
         (
-            "world/robot/tail/pad",
+            "world/robot/body",
             rr.Ellipsoids3D.from_fields(colors=(90, 90, 90), fill_mode="solid"),
         ),
         # What the 3-D view tracks: two invisible points around the COM's footprint on the
@@ -418,7 +421,6 @@ def _styles() -> list[tuple[str, Any]]:
             rr.Arrows3D.from_fields(colors=WATER_FORCE_COLOR, radii=FORCE_RADIUS),
         ),
         ("world/com_trail", rr.LineStrips3D.from_fields(colors=TRAIL_COLOR, radii=0.0015)),
-        ("world/com_trail/past", rr.LineStrips3D.from_fields(colors=TRAIL_COLOR, radii=0.0015)),
     ]
     for path, names in SERIES_NAMES.items():
         colors = SERIES_COLORS.get(path, [(240, 240, 240)])
@@ -502,7 +504,7 @@ class EpisodeRecorder:
             buffer = self._buffer = self._grow(np.asarray(record), np.asarray(obs))
         buffer[0][i] = record
         buffer[1][i] = obs
-        buffer[2][i] = (step, reward, info.get("distance", 0.0), *[info[k] for k in _INFO_VALUES])
+        buffer[2][i] = (step, reward, info.get("distance", 0.0), *_info_values(info))
         self.pending += 1
         self.rows += 1
         if self.flush_every is not None and self.pending >= self.flush_every:
@@ -573,8 +575,7 @@ class EpisodeRecorder:
         )
         self._drawn = np.array(drawn, float)
         boxes, ticks = _terrain_columns(tuple(self.track), *drawn)
-        self.stream.send_columns("world/terrain", indexes=index, columns=boxes)
-        self.stream.send_columns("world/terrain/ticks", indexes=index, columns=ticks)
+        self.stream.send_columns("world/terrain", indexes=index, columns=[*boxes, *ticks])
 
     def _log_body(self, record: np.ndarray, index: list[rr.TimeColumn]) -> None:
         """What does not move in the body frame (box, tail), at the episode's first row; the
@@ -590,31 +591,15 @@ class EpisodeRecorder:
         # Keyed to the micrometre: the same robot gives the same columns every episode.
         key = (body(state["body_center"]), state["body_half_size"], body(state["tail"]))
         geometry = tuple(tuple(np.round(np.ravel(v), 6)) for v in key)
-        columns = _body_columns(*geometry, round(float(state["tail_radius"]), 6))
-        for path, column in zip(("body", "tail", "tail/pad"), columns, strict=True):
-            rec.send_columns(f"world/robot/{path}", indexes=index, columns=column)
+        box, rod, pad = _body_columns(*geometry, round(float(state["tail_radius"]), 6))
+        rec.send_columns("world/robot/body", indexes=index, columns=[*box, *rod, *pad])
 
-    def _log_trail(
-        self, pos: np.ndarray, steps: np.ndarray, t: np.ndarray, index: list[rr.TimeColumn]
-    ) -> None:
-        """The COM trail of the rows whose positions are ``pos`` (following those sent; their
-        steps, times (s) and ``index``): the recent strip every row, the past one where it
-        changes."""
+    def _trail_rows(self, pos: np.ndarray) -> pa.Array:
+        """The trails of the rows whose COM positions are ``pos``, following those sent."""
         first = len(self._trail)
         self._trail = np.concatenate([self._trail, pos.astype(np.float32)])
-        picks, counts, past_rows, past_counts = _trail_picks(first, len(pos))
-        rec = self.stream
-        strips = _strips(self._trail[picks], counts)
-        columns = rr.LineStrips3D.columns(strips=strips).partition([1] * len(pos))
-        rec.send_columns("world/com_trail", indexes=index, columns=columns)
-        if len(past_rows):
-            past = np.concatenate([np.arange(c) for c in past_counts])
-            strips = _strips(self._trail[past], past_counts[past_counts > 0])
-            columns = rr.LineStrips3D.columns(strips=strips).partition(
-                (past_counts > 0).astype(np.int64)
-            )
-            at = self._index(steps[past_rows], t[past_rows])
-            rec.send_columns("world/com_trail/past", indexes=at, columns=columns)
+        picks, counts = _trail_picks(first, len(pos))
+        return _strips(self._trail[picks], counts)
 
     def flush(self) -> None:
         """Send the buffered rows (one ``send_columns`` per entity)."""
@@ -689,7 +674,11 @@ class EpisodeRecorder:
                     origins=points[keep], vectors=forces[keep] * self.force_scale
                 ).partition(keep.sum(axis=1)),
             )
-        self._log_trail(pos, steps, f["t"], index)
+        rec.send_columns(
+            "world/com_trail",
+            indexes=index,
+            columns=rr.LineStrips3D.columns(strips=self._trail_rows(pos)).partition([1] * n),
+        )
         h0 = _OBS["height"][0]
         c0, c1 = _OBS["command"]
         command = obs[:, c0:c1]
