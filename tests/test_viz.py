@@ -51,6 +51,7 @@ ENTITIES = {
     "/world/forces/contact",
     "/world/forces/water",
     "/world/com_trail",
+    "/world/com_trail/past",
     "/plots/height",
     "/plots/forward_speed",
     "/plots/command",
@@ -90,10 +91,32 @@ def _row(batches: list, name: str, step: int) -> np.ndarray:
     raise KeyError((name, step))
 
 
+def _latest(batches: list, name: str, step: int) -> list:
+    """Component ``name`` of an entity as the viewer shows it at ``step``: its last row at or
+    before it."""
+    rows = [
+        (at, value)
+        for rb in batches
+        if name in rb.schema.names
+        for at, value in zip(
+            rb.column("step").to_pylist(), rb.column(name).to_pylist(), strict=True
+        )
+        if at is not None and at <= step
+    ]
+    return max(rows, key=lambda r: r[0])[1]
+
+
 def _trail(data: dict[str, list], step: int) -> np.ndarray:
-    """The COM trail at ``step`` (one strip)."""
-    (strip,) = _row(data["/world/com_trail"], "LineStrips3D:strips", step)
-    return np.array(strip, float)
+    """The COM trail shown at ``step``: the past strip, then the recent one, which starts
+    where the past one ends."""
+    strips = "LineStrips3D:strips"
+    past = [np.array(p, float) for p in _latest(data["/world/com_trail/past"], strips, step)]
+    (recent,) = _latest(data["/world/com_trail"], strips, step)
+    recent = np.array(recent, float)
+    if not past:
+        return recent
+    assert np.array_equal(past[0][-1], recent[0]), "the strips meet"
+    return np.concatenate([past[0][:-1], recent])
 
 
 def _steps(batches: list, timeline: str = "step") -> list[int]:
@@ -212,17 +235,7 @@ def test_rrd_has_the_entities_one_row_per_step_and_the_envs_positions(tmp_path):
     _verify(path)
 
 
-def _expected_trail(path: np.ndarray, k: int) -> np.ndarray:
-    """Row k's trail by its definition: the last 32 positions up to k's, after those before
-    them taken every s-th, s the least power of two that leaves at most 32."""
-    recent, older = path[max(0, k - 31) : k + 1], path[: max(0, k - 31)]
-    stride = 1
-    while -(-len(older) // stride) > 32:
-        stride *= 2
-    return np.concatenate([older[::stride], recent])
-
-
-def test_the_com_trail_is_exact_near_the_robot_thinned_before_and_new_each_episode(tmp_path):
+def test_the_com_trail_is_the_whole_path_and_new_each_episode(tmp_path):
     path = tmp_path / "two.rrd"
     stream = open_stream(path)
     for n, seed in ((150, 5), (3, 6)):
@@ -231,10 +244,15 @@ def test_the_com_trail_is_exact_near_the_robot_thinned_before_and_new_each_episo
     stream.disconnect()
     data = _read(path)
     first = np.array(_run(gym.make("WaterRunner-v0", max_episode_steps=150, **FAST), 150, 5)[1])
-    for k in (0, 1, 31, 32, 33, 64, 65, 97, 150):
-        expected = _expected_trail(first.astype(np.float32), k)
-        assert np.array_equal(_trail(data, k), expected), k
-    assert len(_trail(data, 150)) == 32 + 30  # 119 older positions every 4th
+    for k in (0, 1, 31, 32, 33, 63, 64, 65, 97, 150):
+        assert np.array_equal(_trail(data, k), first[: k + 1].astype(np.float32)), k
+    # The past strip is sent only every 32 rows (and empty at the reset), the recent one every
+    # row with at most 32 points.
+    assert _steps(data["/world/com_trail/past"]) == [0, 32, 64, 96, 128, 151]
+    assert (
+        max(len(_latest(data["/world/com_trail"], "LineStrips3D:strips", k)[0]) for k in range(151))
+        == 32
+    )
     # The next episode (steps 151 … 154 of the stream) starts its trail at its own reset.
     second = np.array(_run(gym.make("WaterRunner-v0", max_episode_steps=3, **FAST), 3, 6)[1])
     for k in range(4):

@@ -29,7 +29,8 @@ entity                        content
 ``world/robot/pads``          per leg the deflected pad P–Q–T (cyan while in the water)
 ``world/forces/contact``      ground forces (yellow), one arrow per leg / tail / body at its point
 ``world/forces/water``        water forces (white), likewise
-``world/com_trail``           the COM's path so far in the episode
+``world/com_trail``           the COM's path since the last multiple of ``TRAIL_BLOCK`` rows
+``world/com_trail/past``      the COM's path up to there (sent at those rows only)
 ``plots/height``              COM height (m)
 ``plots/forward_speed``       mean forward speed over the step (m/s)
 ``plots/command``             commanded frequency (Hz) and phase offsets of FR, HL, HR (rad)
@@ -113,10 +114,12 @@ SERIES_NAMES = {
     "plots/reward": ["forward", "energy", "attitude", "alive", "total"],
     "plots/power": ["power"],
 }
-#: The COM trail of a row is one strip: the last ``TRAIL_RECENT`` rows' positions, then every
-#: position before them thinned (by powers of two) to at most ``TRAIL_RECENT`` points. Near the
-#: robot the path is at full resolution, and a row sends at most 2 ``TRAIL_RECENT`` + 1 points.
-TRAIL_RECENT = 32
+#: The COM trail, at full resolution, is two strips: ``world/com_trail/past`` from the reset to
+#: the last row whose index is a multiple of ``TRAIL_BLOCK`` (sent only at those rows) and
+#: ``world/com_trail`` from there to the current row (sent every row, at most ``TRAIL_BLOCK``
+#: points). A 400-step episode sends 9,000 points of trail, half of what one strip per row
+#: thinned to 33–65 points sent.
+TRAIL_BLOCK = 32
 #: Room drawn around the stretch the robot has covered, in x and y (m). The terrain depends on
 #: x only; it is drawn where the robot went (and over the whole track when the track ends),
 #: and redrawn when the robot nears its edge.
@@ -293,25 +296,21 @@ def _strips(points: np.ndarray, lengths: np.ndarray) -> pa.Array:
 
 
 @functools.lru_cache(maxsize=16)
-def _trail_picks(first: int, n: int) -> tuple[np.ndarray, np.ndarray]:
+def _trail_picks(first: int, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """For the rows ``first`` … ``first + n - 1`` (k counted from the reset): which COM
-    positions make row k's trail — every stride-th one of those before the last
-    ``TRAIL_RECENT``, the stride the least power of two that keeps them to ``TRAIL_RECENT``
-    points, then the last ``TRAIL_RECENT`` up to k's own — and how many per row. The same every
-    episode of the same length, so kept."""
+    positions make row k's recent strip (those from the last multiple of ``TRAIL_BLOCK`` up to
+    k) and how many per row; then the rows (within the n) that re-send the past strip — k a
+    multiple of ``TRAIL_BLOCK``, the past from the reset to k (empty at the reset) — and how
+    many positions each of those has. The same every episode of the same length, so kept."""
     k = np.arange(first, first + n)
-    recent = np.minimum(k + 1, TRAIL_RECENT)
-    older = k + 1 - recent  # positions 0 … older - 1 come before the recent ones
-    stride = 2 ** np.ceil(np.log2(np.maximum(older, 1) / TRAIL_RECENT)).clip(0).astype(np.int64)
-    thinned = -(-older // stride)
-    counts = thinned + recent
-    row = np.repeat(np.arange(n), counts)
-    within = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
-    picks = np.where(
-        within < thinned[row], within * stride[row], older[row] + within - thinned[row]
-    )
-    picks.flags.writeable = counts.flags.writeable = False
-    return picks, counts
+    counts = k % TRAIL_BLOCK + 1
+    starts = np.repeat(k - counts + 1, counts)
+    picks = starts + np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    past_rows = np.flatnonzero(k % TRAIL_BLOCK == 0)
+    past_counts = np.where(k[past_rows] > 0, k[past_rows] + 1, 0)
+    for a in (picks, counts, past_rows, past_counts):
+        a.flags.writeable = False
+    return picks, counts, past_rows, past_counts
 
 
 @functools.lru_cache(maxsize=8)
@@ -421,6 +420,7 @@ def _styles() -> list[tuple[str, Any]]:
             rr.Arrows3D.from_fields(colors=WATER_FORCE_COLOR, radii=FORCE_RADIUS),
         ),
         ("world/com_trail", rr.LineStrips3D.from_fields(colors=TRAIL_COLOR, radii=0.0015)),
+        ("world/com_trail/past", rr.LineStrips3D.from_fields(colors=TRAIL_COLOR, radii=0.0015)),
     ]
     for path, names in SERIES_NAMES.items():
         colors = SERIES_COLORS.get(path, [(240, 240, 240)])
@@ -594,12 +594,27 @@ class EpisodeRecorder:
         box, rod, pad = _body_columns(*geometry, round(float(state["tail_radius"]), 6))
         rec.send_columns("world/robot/body", indexes=index, columns=[*box, *rod, *pad])
 
-    def _trail_rows(self, pos: np.ndarray) -> pa.Array:
-        """The trails of the rows whose COM positions are ``pos``, following those sent."""
+    def _log_trail(
+        self, pos: np.ndarray, steps: np.ndarray, t: np.ndarray, index: list[rr.TimeColumn]
+    ) -> None:
+        """The COM trail of the rows whose positions are ``pos`` (following those sent; their
+        steps, times (s) and ``index``): the recent strip every row, the past one where it
+        changes."""
         first = len(self._trail)
         self._trail = np.concatenate([self._trail, pos.astype(np.float32)])
-        picks, counts = _trail_picks(first, len(pos))
-        return _strips(self._trail[picks], counts)
+        picks, counts, past_rows, past_counts = _trail_picks(first, len(pos))
+        rec = self.stream
+        strips = _strips(self._trail[picks], counts)
+        columns = rr.LineStrips3D.columns(strips=strips).partition([1] * len(pos))
+        rec.send_columns("world/com_trail", indexes=index, columns=columns)
+        if len(past_rows):
+            past = np.concatenate([np.arange(c) for c in past_counts])
+            strips = _strips(self._trail[past], past_counts[past_counts > 0])
+            columns = rr.LineStrips3D.columns(strips=strips).partition(
+                (past_counts > 0).astype(np.int64)
+            )
+            at = self._index(steps[past_rows], t[past_rows])
+            rec.send_columns("world/com_trail/past", indexes=at, columns=columns)
 
     def flush(self) -> None:
         """Send the buffered rows (one ``send_columns`` per entity)."""
@@ -674,11 +689,7 @@ class EpisodeRecorder:
                     origins=points[keep], vectors=forces[keep] * self.force_scale
                 ).partition(keep.sum(axis=1)),
             )
-        rec.send_columns(
-            "world/com_trail",
-            indexes=index,
-            columns=rr.LineStrips3D.columns(strips=self._trail_rows(pos)).partition([1] * n),
-        )
+        self._log_trail(pos, steps, f["t"], index)
         h0 = _OBS["height"][0]
         c0, c1 = _OBS["command"]
         command = obs[:, c0:c1]
