@@ -1,9 +1,8 @@
 """The policy shipped in the package (``--policy pretrained``): it is complete and small, says
 the command that made it, loads, and on ten held-out seeds crosses at least as often as the
 best fixed gait of the held-out grid (the 10 Hz bound) at a lower cost of transport — the
-README's result on 100 seeds (equal success, 16 % lower), in miniature; its gait analysis
-returns finite multipliers on water (on ground it tips over at the analysis' fine step: an open
-problem, marked); it records at its control step.
+README's result on 100 seeds (equal success, 17 % lower), in miniature; its gait analysis
+is Floquet-stable, with finite multipliers, on ground and on water; it records at its control step.
 """
 
 from __future__ import annotations
@@ -60,23 +59,12 @@ def test_an_action_does_not_depend_on_the_rows_beside_it():
     np.testing.assert_array_equal(policy(obs[7]), batched[7])  # one observation, normalised once
 
 
-@pytest.mark.parametrize(
-    "terrain",
-    [
-        pytest.param(
-            "ground",
-            marks=pytest.mark.xfail(
-                reason="open (README, Gait learning): at the analysis' 5e-5 s step the shipped "
-                "ground gait tips over after 12.6 s on the first held-out seed",
-                strict=True,
-            ),
-        ),
-        "water",
-    ],
-)
-def test_the_shipped_gait_has_finite_multipliers(terrain):
+@pytest.mark.parametrize("terrain", ["ground", "water"])
+def test_the_shipped_gait_is_floquet_stable_with_finite_multipliers(terrain):
     r = gait_floquet("pretrained", terrain, duration_s=15.0, settle_s=5.0)
     assert r.closed_loop.multipliers.size and np.isfinite(r.closed_loop.max_abs)
+    # The target (README, "Stability of the learned gait"), on a shorter run than the README's.
+    assert r.stable and r.closed_loop.max_abs < 1.0, (r.closed_loop.classification, r.closed_loop)
     assert np.isfinite(r.lstsq.max_abs) and r.lstsq.multipliers.size == 25
     assert r.closed_loop.end is None and r.closed_loop.speed > 0.3
     assert 1.0 <= r.freq_hz <= 12.0 and all(math.isfinite(o) for o in r.offsets)

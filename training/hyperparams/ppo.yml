@@ -37,10 +37,11 @@ WaterRunner-v0:
   # The crossing reward and randomised tracks (README, "Gait learning"): a small alive bonus
   # (without it and with the smoothness term at 4.0 the policy learned to fail early), a
   # success bonus and a larger failure penalty, progress paid once per metre, the
-  # smoothness (action-rate) term that keeps the frequency steady, and energy at 0.1 per W
-  # (0.15 learned to fail early); tracks start on water one time in four, the beach slopes
-  # 5-20 deg, the pads' EI spans Fig. 13's range.
+  # smoothness (action-rate) term at 4.25 that keeps the frequency steady, energy at 0.1 per W
+  # (0.15 learned to fail early) and attitude at 2 per rad² (not 0.5: long ground runs cost
+  # tipping risk); tracks start on water one time in four with 0.5-3 m of ground either side
+  # of the water (not 0.5-1.5), the beach slopes 5-20 deg, the pads' EI spans Fig. 13's range.
   env_kwargs:
-    reward: {"alive": 0.1, "success": 20.0, "failure": 50.0, "progress": 5.0, "action_rate": 3.5, "energy": 0.1}
-    mixed_track: {"water_first": 0.25}
+    reward: {"alive": 0.1, "success": 20.0, "failure": 50.0, "progress": 5.0, "action_rate": 4.25, "energy": 0.1, "attitude": 2.0}
+    mixed_track: {"water_first": 0.25, "first_ground": [0.5, 3.0], "last_ground": [0.5, 3.0]}
     randomization: {"ei": [7.65e-4, 1.81e-3], "shore_angle": [0.0873, 0.349]}

@@ -6,8 +6,8 @@ seed: 1
 timesteps: 3000000
 num_envs: 16
 training_seeds: [1, 16]
-out: "/tmp/runs/I"
-run_dir: "/tmp/runs/I/WaterRunner-v0__ppo__1__20261216-000952"
+out: "/tmp/runs3/G"
+run_dir: "/tmp/runs3/G/WaterRunner-v0__ppo__1__20261216-064206"
 hyperparams_file: "/work/main/training/hyperparams/ppo.yml"
 hyperparam_overrides: {}
 policy: "MlpPolicy"
@@ -39,10 +39,13 @@ env_kwargs:
     success: 20.0
     failure: 50.0
     progress: 5.0
-    action_rate: 3.5
+    action_rate: 4.25
     energy: 0.1
+    attitude: 2.0
   mixed_track:
     water_first: 0.25
+    first_ground: [0.5, 3.0]
+    last_ground: [0.5, 3.0]
   randomization:
     ei: [0.000765, 0.00181]
     shore_angle: [0.0873, 0.349]
@@ -60,9 +63,9 @@ tensorboard: false
 env_config:
   terrain: "mixed"
   mixed_track:
-    first_ground: [0.5, 1.5]
+    first_ground: [0.5, 3.0]
     water: [1.0, 3.0]
-    last_ground: [0.5, 1.5]
+    last_ground: [0.5, 3.0]
     water_first: 0.25
   control_dt: 0.05
   dt: 0.000625
@@ -72,12 +75,12 @@ env_config:
   reward:
     forward_speed: 1.0
     energy: 0.1
-    attitude: 0.5
+    attitude: 2.0
     alive: 0.1
     success: 20.0
     failure: 50.0
     progress: 5.0
-    action_rate: 3.5
+    action_rate: 4.25
   termination:
     max_roll: 1.0471975511965976
     max_pitch: 1.0471975511965976
@@ -180,4 +183,4 @@ versions:
   gymnasium: "1.4.0"
   numpy: "2.4.6"
   python: "3.11.7"
-started: "2026-12-16T00:09:54+0000"
+started: "2026-12-16T06:42:07+0000"
