@@ -59,6 +59,8 @@ ENTITIES = {
     "/plots/reward",
     "/plots/power",
 }
+#: What a recording on water has: no ground forces there, so none sent.
+ON_WATER = ENTITIES - {"/world/forces/contact"}
 
 
 def _read(path: Path) -> dict[str, list]:
@@ -213,7 +215,7 @@ def test_rrd_has_the_entities_one_row_per_step_and_the_envs_positions(tmp_path):
     stream.disconnect()
     assert summary.steps == len(positions) - 1 and summary.rows == len(positions)
     data = _read(path)
-    assert ENTITIES <= set(data)
+    assert ON_WATER <= set(data)
     for entity in ("/world/robot", "/world/robot/legs", "/plots/height", "/plots/pad_theta"):
         assert _steps(data[entity]) == list(range(summary.rows)), entity
     logged = _column(data["/world/robot"], "Transform3D:translation")
@@ -230,6 +232,13 @@ def test_rrd_has_the_entities_one_row_per_step_and_the_envs_positions(tmp_path):
     assert np.allclose(_row(data["/world/robot/legs"], strips, summary.steps), legs, atol=1e-6)
     pads = (np.asarray(s["pad"]) - s["position"]) @ rot
     assert np.allclose(_row(data["/world/robot/pads"], strips, summary.steps), pads, atol=1e-6)
+    # Each pad's colour: cyan while in the water (its cavity open), orange otherwise, packed
+    # 0xRRGGBBAA.
+    wet = np.asarray(s["cavity"])[:4] != 0
+    rgb = np.where(wet[:, None], [30, 200, 200], [235, 120, 40]).astype(np.uint32)
+    packed = (rgb[:, 0] << 24) | (rgb[:, 1] << 16) | (rgb[:, 2] << 8) | 0xFF
+    colors = _row(data["/world/robot/pads"], "LineStrips3D:colors", summary.steps)
+    np.testing.assert_array_equal(colors, packed)
     # The episode's own timeline, "episode-0000", holds the same rows, at the sim time.
     assert _steps(data["/world/robot"], "episode-0000") == _steps(data["/world/robot"], "sim_time")
     _verify(path)
@@ -277,7 +286,7 @@ def test_one_stream_takes_many_episodes_each_on_its_timeline(tmp_path):
     reader = RrdReader(str(path))
     assert len(reader.recordings()) == 1
     data = _read(path)
-    assert ENTITIES <= set(data)
+    assert ON_WATER <= set(data)
     names = [f"episode-{k:04d}" for k in range(3)]
     offset, last_time = 0, -1
     for name, n, seed, summary in zip(names, lengths, seeds, summaries, strict=True):
@@ -292,7 +301,7 @@ def test_one_stream_takes_many_episodes_each_on_its_timeline(tmp_path):
         offset, last_time = offset + n + 1, times[-1]
         logged = _column(robot, "Transform3D:translation")
         assert np.array_equal(logged, np.array(positions, dtype=np.float32))
-        for entity in ENTITIES:
+        for entity in ON_WATER:
             on = _on(data[entity], name)
             assert on, (entity, name)
             others = set(names) - {name}
@@ -380,7 +389,8 @@ def test_an_episode_is_sent_columnar_not_row_by_row(monkeypatch):
         columns.clear()
         env = gym.make("WaterRunner-v0", max_episode_steps=steps, **FAST)
         record_episode(env, TROT, open_stream(), seed=0)
-        assert len(columns) == len(set(columns)) == len(ENTITIES)  # one call per entity
+        # One call per entity, but none for the ground forces: there are none on water.
+        assert len(columns) == len(set(columns)) and {f"/{c}" for c in columns} == ON_WATER
         logged_once = len(calls)
         if steps == 5:
             few = logged_once
@@ -392,6 +402,25 @@ def test_an_episode_is_sent_columnar_not_row_by_row(monkeypatch):
     calls.clear()
     record_episode(gym.make("WaterRunner-v0", max_episode_steps=5, **FAST), TROT, stream, seed=1)
     assert calls == []
+
+
+def test_forces_that_are_gone_are_sent_once_as_gone(tmp_path):
+    """A water episode after a ground one sends the ground forces' entity rows with no arrows
+    (the viewer would otherwise go on showing the last ground arrows); a second water episode
+    sends none, and the viewer shows none all along."""
+    path = tmp_path / "forces.rrd"
+    stream = open_stream(path)
+    ground = {**FAST, "terrain": "ground"}
+    for kwargs, n in ((ground, 20), (FAST, 6), (FAST, 6)):
+        env = gym.make("WaterRunner-v0", max_episode_steps=n, **kwargs)
+        record_episode(env, TROT, stream, seed=0)
+    stream.disconnect()
+    contact = _read(path)["/world/forces/contact"]
+    assert _steps(contact) == list(range(21 + 7)), "the ground episode and the first water one"
+    origins = "Arrows3D:origins"
+    assert len(_latest(contact, origins, 20)) > 0  # the robot stands on the ground
+    for step in (21, 27, 28, 34):  # on the water episodes' rows: no ground arrows shown
+        assert len(_latest(contact, origins, step)) == 0
 
 
 def test_live_flushes_every_n_rows():

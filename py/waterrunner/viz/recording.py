@@ -295,6 +295,70 @@ def _strips(points: np.ndarray, lengths: np.ndarray) -> pa.Array:
     return pa.ListArray.from_arrays(pa.array(offsets), inner, type=dtype)
 
 
+class _Column:
+    """One component column for ``send_columns``, built here from Arrow arrays: Rerun takes any
+    object with these two methods. Its archetype helpers (``Arrows3D.columns(...)
+    .partition(...)`` and the like) validate and convert in Python, 20–140 µs a column, most of
+    what an episode's flush cost besides the sends themselves."""
+
+    __slots__ = ("array", "descriptor")
+
+    def __init__(self, descriptor: Any, array: pa.Array) -> None:
+        self.descriptor, self.array = descriptor, array
+
+    def component_descriptor(self) -> Any:
+        return self.descriptor
+
+    def as_arrow_array(self) -> pa.Array:
+        return self.array
+
+
+@functools.cache
+def _column_kinds() -> dict[str, tuple[Any, pa.DataType]]:
+    """The descriptor and Arrow type of each component column built per row, read once from
+    Rerun's own helpers (so that they are what it builds)."""
+    zeros = np.zeros((1, 3))
+    templates = [
+        *rr.Scalars.columns(scalars=np.zeros((1, 2))),
+        *rr.Transform3D.columns(translation=zeros, quaternion=[(0.0, 0.0, 0.0, 1.0)]),
+        *rr.Arrows3D.columns(origins=zeros, vectors=zeros).partition([1]),
+        *rr.LineStrips3D.columns(
+            strips=_strips(np.zeros((2, 3)), np.array([2])), colors=[0]
+        ).partition([1]),
+    ]
+    return {
+        str(c.component_descriptor()): (c.component_descriptor(), c.as_arrow_array().type)
+        for c in templates
+    }
+
+
+def _column(component: str, values: pa.Array, per_row: int | np.ndarray, n: int) -> _Column:
+    """Component ``component`` (e.g. ``"Arrows3D:origins"``) for n rows of ``per_row``
+    instances each (a count, or one per row) of ``values``."""
+    descriptor, list_type = _column_kinds()[component]
+    if isinstance(per_row, int):
+        offsets = np.arange(0, per_row * (n + 1), per_row, dtype=np.int32)
+    else:
+        offsets = np.concatenate([[0], np.cumsum(per_row)]).astype(np.int32)
+    return _Column(descriptor, pa.ListArray.from_arrays(pa.array(offsets), values, type=list_type))
+
+
+def _vectors(component: str, values: np.ndarray, per_row: int | np.ndarray, n: int) -> _Column:
+    """A column of fixed-size float vectors (positions, vectors, quaternions) ``values``
+    (instances, size)."""
+    descriptor, list_type = _column_kinds()[component]
+    flat = pa.array(np.ascontiguousarray(values, dtype=np.float32).reshape(-1))
+    return _column(
+        component, pa.FixedSizeListArray.from_arrays(flat, type=list_type.value_type), per_row, n
+    )
+
+
+def _packed(colors: np.ndarray) -> pa.Array:
+    """RGB colours (instances, 3) as Rerun's packed 0xRRGGBBAA, opaque."""
+    c = colors.astype(np.uint32)
+    return pa.array((c[:, 0] << 24) | (c[:, 1] << 16) | (c[:, 2] << 8) | 0xFF)
+
+
 @functools.lru_cache(maxsize=16)
 def _trail_picks(first: int, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """For the rows ``first`` … ``first + n - 1`` (k counted from the reset): which COM
@@ -378,6 +442,9 @@ class _StreamState:
     styles_sent: bool = False
     #: The episode timelines used so far.
     timelines: set[str] = field(default_factory=set)
+    #: The force entities whose last row on the stream has no arrows (or that have none yet):
+    #: rows with no arrows are not sent to them again, the viewer shows none either way.
+    no_forces: set[str] = field(default_factory=lambda: {"contact", "water"})
 
 
 _STREAMS: weakref.WeakKeyDictionary[rr.RecordingStream, _StreamState] = weakref.WeakKeyDictionary()
@@ -605,14 +672,13 @@ class EpisodeRecorder:
         picks, counts, past_rows, past_counts = _trail_picks(first, len(pos))
         rec = self.stream
         strips = _strips(self._trail[picks], counts)
-        columns = rr.LineStrips3D.columns(strips=strips).partition([1] * len(pos))
+        columns = [_column("LineStrips3D:strips", strips, 1, len(pos))]
         rec.send_columns("world/com_trail", indexes=index, columns=columns)
         if len(past_rows):
             past = np.concatenate([np.arange(c) for c in past_counts])
             strips = _strips(self._trail[past], past_counts[past_counts > 0])
-            columns = rr.LineStrips3D.columns(strips=strips).partition(
-                (past_counts > 0).astype(np.int64)
-            )
+            per_row = (past_counts > 0).astype(np.int64)
+            columns = [_column("LineStrips3D:strips", strips, per_row, len(past_rows))]
             at = self._index(steps[past_rows], t[past_rows])
             rec.send_columns("world/com_trail/past", indexes=at, columns=columns)
 
@@ -653,41 +719,59 @@ class EpisodeRecorder:
         rec.send_columns(
             "world/robot",
             indexes=index,
-            columns=rr.Transform3D.columns(translation=pos, quaternion=quat),
+            columns=[
+                _vectors("Transform3D:translation", pos, 1, n),
+                _vectors("Transform3D:quaternion", quat, 1, n),
+            ],
         )
         ground = pos * np.array([1.0, 1.0, 0.0])
-        rec.send_columns(
-            "world/follow", indexes=index, columns=rr.Transform3D.columns(translation=ground)
-        )
+        follow = [_vectors("Transform3D:translation", ground, 1, n)]
+        rec.send_columns("world/follow", indexes=index, columns=follow)
         # Per leg the crank O2-A, the rocker O4-B and the coupler B-A-P as two strips,
         # O2-A-P-A-B-O4: 6 points.
         legs = local[:, _LEG_POINTS]  # (n, 4 × 6, 3)
         rec.send_columns(
             "world/robot/legs",
             indexes=index,
-            columns=rr.LineStrips3D.columns(
-                strips=_strips(legs.reshape(-1, 3), np.full(4 * n, 6))
-            ).partition([4] * n),
+            columns=[
+                _column(
+                    "LineStrips3D:strips", _strips(legs.reshape(-1, 3), np.full(4 * n, 6)), 4, n
+                )
+            ],
         )
         wet = f["cavity"][:, :4] != 0
         pad_colors = np.where(wet[..., None], PAD_WET, PAD_DRY).reshape(-1, 3)
         rec.send_columns(
             "world/robot/pads",
             indexes=index,
-            columns=rr.LineStrips3D.columns(
-                strips=_strips(local[:, _PAD_POINTS].reshape(-1, 3), np.full(4 * n, 3)),
-                colors=pad_colors,
-            ).partition([4] * n),
+            columns=[
+                _column(
+                    "LineStrips3D:strips",
+                    _strips(local[:, _PAD_POINTS].reshape(-1, 3), np.full(4 * n, 3)),
+                    4,
+                    n,
+                ),
+                _column("LineStrips3D:colors", _packed(pad_colors), 4, n),
+            ],
         )
         for name in ("contact", "water"):
             points, forces = f[f"{name}_point"], f[f"{name}_force"]
             keep = np.any(forces != 0.0, axis=2)  # (n, sites)
+            if not keep.any() and name in self._state.no_forces:
+                continue  # none now and none shown (on water, no ground forces)
+            if keep[-1].any():
+                self._state.no_forces.discard(name)
+            else:
+                self._state.no_forces.add(name)
             rec.send_columns(
                 f"world/forces/{name}",
                 indexes=index,
-                columns=rr.Arrows3D.columns(
-                    origins=points[keep], vectors=forces[keep] * self.force_scale
-                ).partition(keep.sum(axis=1)),
+                columns=[
+                    _vectors("Arrows3D:origins", points[keep], keep.sum(axis=1), n),
+                    _vectors(
+                        "Arrows3D:vectors", forces[keep] * self.force_scale, keep.sum(axis=1), n
+                    ),
+                ],
             )
         self._log_trail(pos, steps, f["t"], index)
         h0 = _OBS["height"][0]
@@ -702,7 +786,10 @@ class EpisodeRecorder:
             "plots/power": info["power"],
         }
         for path, values in scalars.items():
-            rec.send_columns(path, indexes=index, columns=rr.Scalars.columns(scalars=values))
+            per_row = 1 if values.ndim == 1 else values.shape[1]
+            flat = pa.array(np.ascontiguousarray(values, dtype=np.float64).reshape(-1))
+            column = _column("Scalars:scalars", flat, per_row, n)
+            rec.send_columns(path, indexes=index, columns=[column])
         self._log_terrain(first)
 
     def close(self) -> None:
