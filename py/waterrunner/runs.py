@@ -254,6 +254,15 @@ class TrainConfig:
                 "seed",
             )
 
+    def hyperparams_file(self) -> Path:
+        """The hyperparameter file this run reads: ``hyperparams``, or the algorithm's
+        ``training/hyperparams/<algo>.yml``."""
+        return Path(self.hyperparams or default_hyperparams_file(self.algo))
+
+    def load_hyperparams(self) -> HyperParams:
+        """This run's entry of its hyperparameter file, with ``hyperparam`` applied."""
+        return load_hyperparams(self.hyperparams_file(), self.env, self.hyperparam)
+
 
 def _flag(f: dataclasses.Field[Any]) -> str:
     return str(f.metadata.get("flag", "--" + f.name.replace("_", "-")))

@@ -367,9 +367,7 @@ def train(
             ``hyperparam`` or an env argument).
     """
     # -- hyperparameters and the resolved arguments
-    hp = hyperparams or runs.load_hyperparams(
-        cfg.hyperparams or runs.default_hyperparams_file(cfg.algo), cfg.env, cfg.hyperparam
-    )
+    hp = hyperparams or cfg.load_hyperparams()
     num_envs = cfg.num_envs or hp.n_envs
     timesteps = cfg.timesteps or hp.n_timesteps
     if cfg.seed + num_envs > EVAL_SEED:
@@ -585,9 +583,7 @@ def train_seeds(
 
     if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
         raise InvalidParameterError(f"seeds must be an integer >= 1, got {seeds!r}", "seeds")
-    hp = runs.load_hyperparams(
-        cfg.hyperparams or runs.default_hyperparams_file(cfg.algo), cfg.env, cfg.hyperparam
-    )
+    hp = cfg.load_hyperparams()
     num_envs = cfg.num_envs or hp.n_envs
     last = cfg.seed + seeds - 1
     if last + num_envs > EVAL_SEED:

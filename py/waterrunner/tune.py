@@ -222,7 +222,7 @@ def tune(
         if isinstance(value, bool) or not isinstance(value, int) or value < low:
             raise InvalidParameterError(f"{name} must be an integer >= {low}, got {value!r}", name)
     checked = _check_space(DEFAULT_SPACE if space is None else space)
-    hp_file = Path(cfg.hyperparams or runs.default_hyperparams_file(cfg.algo)).resolve()
+    hp_file = cfg.hyperparams_file().resolve()
     hp = runs.load_hyperparams(hp_file, cfg.env, cfg.hyperparam)
     unknown = [k for k in checked if k in ("n_envs", "n_timesteps", "normalize", "env_kwargs")]
     if unknown:

@@ -40,7 +40,9 @@
 
 use crate::analysis::floquet::{lstsq, max_abs, ShootingOptions};
 use crate::analysis::poincare::PeriodicSystem;
-use crate::analysis::stability::{classify, Classification, FloquetOptions, Method, Samples};
+use crate::analysis::stability::{
+    classify, ratio, scaled_distance, Classification, FloquetOptions, Method, Samples,
+};
 use crate::drive::motor::wrap_pi;
 use crate::drive::Command;
 use crate::dynamics::water::Cavity;
@@ -470,21 +472,12 @@ pub const DRIFT_SIGMAS: Real = 2.0;
 /// still converging has a ratio below 1; one settled onto its orbit, about 1 and a few standard
 /// errors either way; one leaving it, many standard errors above.
 pub fn drift(samples: &[Vec<Real>], center: &[Real], scale: &[Real]) -> (Real, Real) {
-    let dist: Vec<Real> = samples
-        .iter()
-        .map(|s| s.iter().zip(center).zip(scale).map(|((a, b), w)| ((a - b) / w).abs()).fold(0.0, Real::max))
-        .collect();
+    let dist: Vec<Real> = samples.iter().map(|s| scaled_distance(s, center, scale)).collect();
     let half = dist.len() / 2;
     let mean = |v: &[Real]| v.iter().sum::<Real>() / v.len().max(1) as Real;
     let (first, second) = (&dist[..half], &dist[half..half * 2]);
     let (m1, m2) = (mean(first), mean(second));
-    let ratio = if m1 > 0.0 {
-        m2 / m1
-    } else if m2 > 0.0 {
-        Real::INFINITY
-    } else {
-        1.0
-    };
+    let ratio = ratio(m2, m1);
     let size = half / DRIFT_BLOCKS;
     if size < 2 {
         return (ratio, 0.0);

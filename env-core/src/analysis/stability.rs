@@ -279,9 +279,7 @@ pub fn closest_return(samples: &[Vec<Real>], scale: &[Real]) -> Vec<Real> {
 /// Whether the last of `samples` is within 1e-3 of the largest scaled distance of any sample
 /// from `center` (a run converging onto it).
 pub fn converges(samples: &[Vec<Real>], center: &[Real], scale: &[Real]) -> bool {
-    let dist = |s: &Vec<Real>| {
-        s.iter().zip(center).zip(scale).map(|((a, b), w)| ((a - b) / w).abs()).fold(0.0, Real::max)
-    };
+    let dist = |s: &Vec<Real>| scaled_distance(s, center, scale);
     let largest = samples.iter().map(dist).fold(0.0, Real::max);
     samples.last().is_some_and(|s| largest > 0.0 && dist(s) <= 1e-3 * largest)
 }
@@ -289,15 +287,23 @@ pub fn converges(samples: &[Vec<Real>], center: &[Real], scale: &[Real]) -> bool
 /// Ratio of the largest scaled distance from `center` over the second half of `samples` to
 /// that over the first half (∞ if the first half sits on `center`).
 pub fn growth(samples: &[Vec<Real>], center: &[Real], scale: &[Real]) -> Real {
-    let dist = |s: &Vec<Real>| {
-        s.iter().zip(center).zip(scale).map(|((a, b), w)| ((a - b) / w).abs()).fold(0.0, Real::max)
-    };
+    let dist = |s: &Vec<Real>| scaled_distance(s, center, scale);
     let half = samples.len() / 2;
     let first = samples[..half].iter().map(dist).fold(0.0, Real::max);
     let second = samples[half..].iter().map(dist).fold(0.0, Real::max);
-    if first > 0.0 {
-        second / first
-    } else if second > 0.0 {
+    ratio(second, first)
+}
+
+/// The distance of `sample` from `center` in the max norm, each component over its `scale`.
+pub fn scaled_distance(sample: &[Real], center: &[Real], scale: &[Real]) -> Real {
+    sample.iter().zip(center).zip(scale).map(|((a, b), w)| ((a - b) / w).abs()).fold(0.0, Real::max)
+}
+
+/// `later / earlier` of two distances: ∞ if only the later is off the centre, 1 if neither is.
+pub fn ratio(later: Real, earlier: Real) -> Real {
+    if earlier > 0.0 {
+        later / earlier
+    } else if later > 0.0 {
         Real::INFINITY
     } else {
         1.0

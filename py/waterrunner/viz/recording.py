@@ -291,8 +291,15 @@ def _strips(points: np.ndarray, lengths: np.ndarray) -> pa.Array:
     dtype = LineStrip3DBatch._ARROW_DATATYPE
     flat = pa.array(np.ascontiguousarray(points, dtype=np.float32).reshape(-1))
     inner = pa.FixedSizeListArray.from_arrays(flat, type=dtype.value_type)
-    offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int32)
-    return pa.ListArray.from_arrays(pa.array(offsets), inner, type=dtype)
+    return pa.ListArray.from_arrays(_offsets(lengths, len(lengths)), inner, type=dtype)
+
+
+def _offsets(per_row: int | np.ndarray, n: int) -> pa.Array:
+    """Where each of n lists starts (and the last ends) in its values: ``per_row`` values each
+    (a count, or one per list)."""
+    if isinstance(per_row, int):
+        return pa.array(np.arange(0, per_row * (n + 1), per_row, dtype=np.int32))
+    return pa.array(np.concatenate([[0], np.cumsum(per_row)]).astype(np.int32))
 
 
 class _Column:
@@ -336,17 +343,15 @@ def _column(component: str, values: pa.Array, per_row: int | np.ndarray, n: int)
     """Component ``component`` (e.g. ``"Arrows3D:origins"``) for n rows of ``per_row``
     instances each (a count, or one per row) of ``values``."""
     descriptor, list_type = _column_kinds()[component]
-    if isinstance(per_row, int):
-        offsets = np.arange(0, per_row * (n + 1), per_row, dtype=np.int32)
-    else:
-        offsets = np.concatenate([[0], np.cumsum(per_row)]).astype(np.int32)
-    return _Column(descriptor, pa.ListArray.from_arrays(pa.array(offsets), values, type=list_type))
+    return _Column(
+        descriptor, pa.ListArray.from_arrays(_offsets(per_row, n), values, type=list_type)
+    )
 
 
 def _vectors(component: str, values: np.ndarray, per_row: int | np.ndarray, n: int) -> _Column:
     """A column of fixed-size float vectors (positions, vectors, quaternions) ``values``
     (instances, size)."""
-    descriptor, list_type = _column_kinds()[component]
+    _, list_type = _column_kinds()[component]
     flat = pa.array(np.ascontiguousarray(values, dtype=np.float32).reshape(-1))
     return _column(
         component, pa.FixedSizeListArray.from_arrays(flat, type=list_type.value_type), per_row, n
@@ -727,8 +732,8 @@ class EpisodeRecorder:
         ground = pos * np.array([1.0, 1.0, 0.0])
         follow = [_vectors("Transform3D:translation", ground, 1, n)]
         rec.send_columns("world/follow", indexes=index, columns=follow)
-        # Per leg the crank O2-A, the rocker O4-B and the coupler B-A-P as two strips,
-        # O2-A-P-A-B-O4: 6 points.
+        # Per leg the crank O2-A, the coupler A-P and back, the coupler A-B and the rocker
+        # B-O4 as one strip, O2-A-P-A-B-O4: 6 points.
         legs = local[:, _LEG_POINTS]  # (n, 4 × 6, 3)
         rec.send_columns(
             "world/robot/legs",
