@@ -223,7 +223,7 @@ def tune(
             raise InvalidParameterError(f"{name} must be an integer >= {low}, got {value!r}", name)
     checked = _check_space(DEFAULT_SPACE if space is None else space)
     hp_file = cfg.hyperparams_file().resolve()
-    hp = runs.load_hyperparams(hp_file, cfg.env, cfg.hyperparam)
+    hp = cfg.load_hyperparams()
     unknown = [k for k in checked if k in ("n_envs", "n_timesteps", "normalize", "env_kwargs")]
     if unknown:
         raise InvalidParameterError(

@@ -768,14 +768,13 @@ class EpisodeRecorder:
                 self._state.no_forces.discard(name)
             else:
                 self._state.no_forces.add(name)
+            per_row = keep.sum(axis=1)
             rec.send_columns(
                 f"world/forces/{name}",
                 indexes=index,
                 columns=[
-                    _vectors("Arrows3D:origins", points[keep], keep.sum(axis=1), n),
-                    _vectors(
-                        "Arrows3D:vectors", forces[keep] * self.force_scale, keep.sum(axis=1), n
-                    ),
+                    _vectors("Arrows3D:origins", points[keep], per_row, n),
+                    _vectors("Arrows3D:vectors", forces[keep] * self.force_scale, per_row, n),
                 ],
             )
         self._log_trail(pos, steps, f["t"], index)
