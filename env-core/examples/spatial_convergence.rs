@@ -13,6 +13,7 @@
 //! Run: `cargo run --release -p env-core --example spatial_convergence` (about 40 s on 2 cores;
 //! `-- --runs 16 --dts 5e-4,6.25e-4` to change the ensemble and the steps).
 
+use env_core::math;
 use env_core::prelude::*;
 use rayon::prelude::*;
 use std::f64::consts::TAU;
@@ -113,7 +114,7 @@ fn ensemble(case: &Case, dt: f64, runs: usize) -> Stats {
     let n = runs as f64;
     let mean = |f: &dyn Fn(&Run) -> f64| rs.iter().map(f).sum::<f64>() / n;
     let speed = mean(&|r| r.speed);
-    let var = rs.iter().map(|r| (r.speed - speed).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+    let var = rs.iter().map(|r| math::powi(r.speed - speed, 2)).sum::<f64>() / (n - 1.0).max(1.0);
     Stats {
         speed,
         speed_se: (var / n).sqrt(),

@@ -67,6 +67,26 @@ pub enum ModelError {
     /// An analysis the system cannot support (e.g. Newton shooting on a map that is not smooth).
     #[error("unsupported: {0}")]
     Unsupported(String),
+    /// A request would hold more memory than [`crate::budget::MAX_REQUEST_BYTES`]; it was
+    /// refused before anything was allocated.
+    #[error(
+        "`{name}` = {value} needs {} of memory ({what}); the limit is {} ({} GiB) per request",
+        crate::budget::shown(*bytes),
+        crate::budget::shown(*limit as f64),
+        limit >> 30
+    )]
+    TooLarge {
+        /// The argument that sized the request (`duration_s`, `transient_periods`, `num_envs`, …).
+        name: String,
+        /// Its value, as given (`80000`, `10000 values`).
+        value: String,
+        /// What the memory would hold (rows, periods, cells, robots and their sizes).
+        what: String,
+        /// The memory the request would need (bytes).
+        bytes: f64,
+        /// The limit it exceeds (bytes).
+        limit: u64,
+    },
     /// The simulation blew up (a non-finite or absurd state: step too large, or bad parameters),
     /// or a run that needs a gait left it (tipped over, sank).
     #[error("simulation diverged at t = {t:.6} s: {what}")]
@@ -86,7 +106,8 @@ impl ModelError {
             Self::InvalidParam { name, .. }
             | Self::InvalidOption { name, .. }
             | Self::InvalidChoice { name, .. }
-            | Self::BufferLength { name, .. } => Some(name),
+            | Self::BufferLength { name, .. }
+            | Self::TooLarge { name, .. } => Some(name),
             Self::UnknownParam(name) => Some(name),
             Self::NonFiniteAction { .. } => Some("actions"),
             Self::Terrain(_) => Some("terrain"),

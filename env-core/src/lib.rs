@@ -32,6 +32,7 @@
 
 pub mod analysis;
 pub mod batch;
+pub mod budget;
 pub mod drive;
 pub mod dynamics;
 pub mod env;

@@ -5,13 +5,14 @@
 //! the kinematic cranks; and the figures a running robot reports are those a 100 g robot with
 //! four 1.5 W micro gearmotors can produce.
 
+use env_core::math;
 use env_core::model::terrain::Surface;
 use env_core::prelude::*;
 use env_core::spatial::{idx, SpatialModel, SpatialOptions, LEGS};
 use std::f64::consts::TAU;
 
 fn kinetic(m: &SpatialModel, s: &env_core::spatial::SpatialState) -> f64 {
-    (0..LEGS).map(|i| 0.5 * m.params().crank_inertia * s.crank_speed(i).powi(2)).sum()
+    (0..LEGS).map(|i| 0.5 * m.params().crank_inertia * math::powi(s.crank_speed(i), 2)).sum()
 }
 
 /// Run `cmd` from rest for `seconds` at step `dt`; (electrical energy, its balance, the energy

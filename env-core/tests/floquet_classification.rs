@@ -4,6 +4,7 @@
 //! sequence period 1 (γ = 0.20), period 2 (0.28), period 4 (0.29) to chaos (0.50); a run that
 //! blows up is diverged.
 
+use env_core::math;
 use env_core::prelude::*;
 use std::f64::consts::TAU;
 
@@ -26,7 +27,7 @@ fn long() -> FloquetOptions {
 #[test]
 fn negative_damping_is_unstable_periodic() {
     let osc = ForcedOscillator { damping: -0.3, ..ForcedOscillator::default() };
-    let want = (0.3f64 / 2.0 * 2.0).exp(); // e^{|c| T / 2}, T = 2 s
+    let want = math::exp(0.3f64 / 2.0 * 2.0); // e^{|c| T / 2}, T = 2 s
     for method in [Method::Shooting, Method::Lstsq] {
         let a = analyse(&osc, &FloquetOptions { method, ..FloquetOptions::default() }).unwrap();
         assert_eq!(a.classification, Classification::UnstablePeriodic, "{method:?}");

@@ -4,7 +4,7 @@
 //! must match them to 1e-6; the least squares on perturbed samples to 1e-3 (on the transient
 //! too, since the map is exactly affine).
 
-use env_core::math::Complex;
+use env_core::math::{self, Complex};
 use env_core::prelude::*;
 use std::f64::consts::PI;
 
@@ -28,8 +28,8 @@ fn oscillator() -> ForcedOscillator {
 fn exact_multipliers() -> [Complex; 2] {
     let t = 1.0 / FREQ;
     let (re, im) = (-C / 2.0, (K - C * C / 4.0).sqrt());
-    let m = (re * t).exp();
-    let (c, s) = (m * (im * t).cos(), (m * (im * t).sin()).abs());
+    let m = math::exp(re * t);
+    let (c, s) = (m * math::cos(im * t), (m * math::sin(im * t)).abs());
     [Complex::new(c, s), Complex::new(c, -s)]
 }
 
@@ -44,7 +44,7 @@ fn assert_close(got: &[Complex], tol: f64) {
     let want = exact_multipliers();
     assert_eq!(got.len(), 2);
     for (g, w) in got.iter().zip(&want) {
-        assert!((g - w).norm() < tol, "multipliers {got:?}, expected {want:?}");
+        assert!(math::modulus(g - w) < tol, "multipliers {got:?}, expected {want:?}");
     }
 }
 
@@ -59,7 +59,7 @@ fn shooting_matches_the_exact_multipliers_and_fixed_point() {
     assert!(a.fd_sensitivity.unwrap() < 1e-6, "a linear map's differences do not depend on the step");
     // Deviations shrink by |λ| = e^{−cT/2} per period.
     let predicted = a.settling_time_s.unwrap();
-    assert!((predicted - 2.0 * 0.02f64.ln() / (-C).exp().ln()).abs() < 1e-6);
+    assert!((predicted - 2.0 * math::ln(0.02) / math::ln(math::exp(-C))).abs() < 1e-6);
 }
 
 #[test]

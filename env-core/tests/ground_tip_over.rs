@@ -1,8 +1,10 @@
 //! The paper asks for stable ground running at every frequency up to 7 Hz, where the robot
 //! enters the water. With the default DC motors a trot from rest on ground does not tip over
-//! within 10 s at 1–7 Hz from any of 8 start phases (the README's 64-start table comes from
-//! `waterrunner baselines`), and the ground pushes a leg with at most 10× the robot's weight
-//! (median over the starts of each run's peak) at 7 Hz.
+//! within 10 s at 1–7 Hz from any of 16 start phases (the README's 64-start table comes from
+//! `waterrunner baselines`; measured over 32 phases: at most 35° of roll or pitch, far from the
+//! 60° of a tip-over), and the ground pushes a leg with at most 10× the robot's weight (median
+//! over the starts of each run's peak) at 7 Hz. One run's peak is an extreme of its impacts
+//! (6.9–14.1 weights over 128 phases, median 9.1): the median is over 16 starts, not 8.
 
 use env_core::prelude::*;
 use env_core::spatial::{SpatialModel, SpatialOptions, LEGS};
@@ -16,8 +18,8 @@ fn trots_from_1_to_7_hz_do_not_tip_over_on_ground() {
     for freq in 1..=7 {
         let cmd = Command::trot(freq as f64);
         let mut peaks = Vec::new();
-        for k in 0..8 {
-            let mut s = m.initial_state(&cmd, 0.0, TAU * k as f64 / 8.0 + 0.1, 0.0).unwrap();
+        for k in 0..16 {
+            let mut s = m.initial_state(&cmd, 0.0, TAU * k as f64 / 16.0 + 0.1, 0.0).unwrap();
             s.set_crank_speeds(0.0);
             let mut peak: f64 = 0.0;
             for step in 0..(10.0 / dt) as usize {
@@ -36,8 +38,8 @@ fn trots_from_1_to_7_hz_do_not_tip_over_on_ground() {
             peaks.push(peak / weight);
         }
         peaks.sort_by(f64::total_cmp);
-        let median = 0.5 * (peaks[3] + peaks[4]);
-        eprintln!("{freq} Hz: peak leg force {median:.1} (median) … {:.1} weights", peaks[7]);
+        let median = 0.5 * (peaks[7] + peaks[8]);
+        eprintln!("{freq} Hz: peak leg force {median:.1} (median) … {:.1} weights", peaks[15]);
         if freq == 7 {
             assert!(median <= 10.0, "7 Hz: peak leg force {median} weights");
         }

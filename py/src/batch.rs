@@ -5,18 +5,17 @@
 //! panics caught, so none crosses into Python.
 
 use crate::config;
-use crate::errors::{bad_choice, internal, to_py};
+use crate::errors::{bad_choice, guard, run, to_py};
+use env_core::batch::parallel::check_threads;
 use env_core::batch::{Batch, BatchInfo, Column};
 use env_core::env::{ACTION_DIM, OBS_DIM};
 use env_core::spatial::LEGS;
-use env_core::ModelError;
 use numpy::{
     PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArrayDyn, PyReadwriteArray1, PyReadwriteArray2,
 };
 use numpy::{PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -44,31 +43,6 @@ fn contiguous<T>(name: &str, r: Result<T, numpy::AsSliceError>) -> PyResult<T> {
     r.map_err(|_| bad_value(name, "a non-contiguous array".into(), "must be C-contiguous"))
 }
 
-/// Run `work` without the GIL, on `pool` if any, turning a panic into a `WaterrunnerError`.
-fn run<T: Send>(
-    py: Python<'_>,
-    pool: Option<&rayon::ThreadPool>,
-    work: impl FnOnce() -> Result<T, ModelError> + Send,
-) -> PyResult<T> {
-    let outcome = py.detach(|| {
-        catch_unwind(AssertUnwindSafe(|| match pool {
-            Some(pool) => pool.install(work),
-            None => work(),
-        }))
-    });
-    match outcome {
-        Ok(result) => result.map_err(to_py),
-        Err(panic) => {
-            let what = panic
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| panic.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
-            Err(internal(py, &what))
-        }
-    }
-}
-
 impl PyBatch {
     fn n(&self) -> usize {
         self.batch.len()
@@ -89,32 +63,33 @@ impl PyBatch {
         num_threads: Option<i64>,
         max_episode_steps: Option<i64>,
     ) -> PyResult<Self> {
-        if num_envs < 1 {
-            return Err(bad_value("num_envs", num_envs.to_string(), "must be >= 1"));
-        }
-        let pool = match num_threads {
-            None => None,
-            Some(k) if k < 1 => return Err(bad_value("num_threads", k.to_string(), "must be >= 1 or None")),
-            Some(k) => Some(Arc::new(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(k as usize)
-                    .thread_name(|i| format!("waterrunner-{i}"))
-                    .build()
-                    .map_err(|e| bad_value("num_threads", k.to_string(), &e.to_string()))?,
-            )),
-        };
-        let mut cfg = config::from_dict(config)?;
-        cfg.max_steps = match max_episode_steps {
-            None => None,
-            Some(k) if (1..=i64::from(u32::MAX)).contains(&k) => Some(k as u32),
-            Some(k) => {
-                return Err(bad_value("max_episode_steps", k.to_string(), "must be an int >= 1 or None"))
+        guard(py, || {
+            if num_envs < 1 {
+                return Err(bad_value("num_envs", num_envs.to_string(), "must be >= 1"));
             }
-        };
-        cfg.validate().map_err(to_py)?;
-        let n = num_envs as usize;
-        let batch = run(py, pool.as_deref(), move || Batch::new(cfg, n))?;
-        Ok(Self { batch, pool, info: BatchInfo::new(n) })
+            let pool = match num_threads {
+                None => None,
+                Some(k) => Some(Arc::new(
+                    rayon::ThreadPoolBuilder::new()
+                        .num_threads(check_threads(k).map_err(to_py)?)
+                        .thread_name(|i| format!("waterrunner-{i}"))
+                        .build()
+                        .map_err(|e| bad_value("num_threads", k.to_string(), &e.to_string()))?,
+                )),
+            };
+            let mut cfg = config::from_dict(config)?;
+            cfg.max_steps = match max_episode_steps {
+                None => None,
+                Some(k) if (1..=i64::from(u32::MAX)).contains(&k) => Some(k as u32),
+                Some(k) => {
+                    return Err(bad_value("max_episode_steps", k.to_string(), "must be an int >= 1 or None"))
+                }
+            };
+            cfg.validate().map_err(to_py)?;
+            let n = num_envs as usize;
+            let batch = run(py, pool.as_deref(), move || Batch::new(cfg, n))?;
+            Ok(Self { batch, pool, info: BatchInfo::new(n) })
+        })
     }
 
     /// Number of robots.
@@ -143,7 +118,7 @@ impl PyBatch {
 
     /// The full configuration in use, as a dict.
     fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        config::to_dict(py, self.batch.env().config())
+        guard(py, || config::to_dict(py, self.batch.env().config()))
     }
 
     /// New episodes where `mask` (default: all) is true, robot i reseeded with `seeds[i]` when it
@@ -213,7 +188,7 @@ impl PyBatch {
     /// float32 arrays (`motor_voltage`, `motor_current`, `motor_torque`, `motor_speed`,
     /// `motor_power`; FL, FR, HL, HR).
     fn info<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        self.batch.write_info(&mut self.info).map_err(to_py)?;
+        guard(py, || self.batch.write_info(&mut self.info).map_err(to_py))?;
         let d = PyDict::new(py);
         let n = self.info.energy.len();
         for (key, column) in self.info.columns() {
@@ -257,20 +232,24 @@ impl PyBatch {
     /// Robot `index`'s render state, computed now from its current state (a pure query): a dict
     /// of fresh NumPy arrays, world frame (see `waterrunner.viz`).
     fn render_state<'py>(&self, py: Python<'py>, index: i64) -> PyResult<Bound<'py, PyDict>> {
-        let state = crate::render::robot(&self.batch, index)?.render_state().map_err(to_py)?;
-        crate::render::to_dict(py, &state)
+        guard(py, || {
+            let state = crate::render::robot(&self.batch, index)?.render_state().map_err(to_py)?;
+            crate::render::to_dict(py, &state)
+        })
     }
 
     /// Robot `index`'s render state without the raw force list, flattened into one float64
     /// array laid out by `RENDER_FIELDS` (what a recorder stacks, one row per step).
     fn render_record<'py>(&self, py: Python<'py>, index: i64) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let state = crate::render::robot(&self.batch, index)?.render_state().map_err(to_py)?;
-        Ok(PyArray1::from_vec(py, crate::render::record(&state)))
+        guard(py, || {
+            let state = crate::render::robot(&self.batch, index)?.render_state().map_err(to_py)?;
+            Ok(PyArray1::from_vec(py, crate::render::record(&state)))
+        })
     }
 
     /// Robot `index`'s track: a list of `(surface, start_m, end_m)`.
     fn track<'py>(&self, py: Python<'py>, index: i64) -> PyResult<Bound<'py, pyo3::types::PyList>> {
-        crate::render::track(py, crate::render::robot(&self.batch, index)?)
+        guard(py, || crate::render::track(py, crate::render::robot(&self.batch, index)?))
     }
 
     /// A copy with the same state (robots, random streams, pool).

@@ -181,23 +181,25 @@ pub fn to_dict<'py>(py: Python<'py>, c: &EnvConfig) -> PyResult<Bound<'py, PyDic
 /// Every default of the environment (`EnvConfig::default()`), as the dict the batch reads.
 #[pyfunction]
 pub fn default_env_config(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    to_dict(py, &EnvConfig::default())
+    crate::errors::guard(py, || to_dict(py, &EnvConfig::default()))
 }
 
 /// The config schema: one dict per field (`key`, `kind`, `unit`, `rule`, `doc`, `default`), in
 /// the order of `CONFIG_KEYS`; the parameters as `params.<name>`.
 #[pyfunction]
 pub fn config_schema(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
-    let rows = PyList::empty(py);
-    for row in EnvConfig::schema() {
-        let r = PyDict::new(py);
-        r.set_item("key", &row.key)?;
-        r.set_item("kind", row.field.kind.name())?;
-        r.set_item("unit", row.field.unit)?;
-        r.set_item("rule", row.field.rule.describe())?;
-        r.set_item("doc", row.field.doc.trim())?;
-        r.set_item("default", to_object(py, row.default)?)?;
-        rows.append(r)?;
-    }
-    Ok(rows)
+    crate::errors::guard(py, || {
+        let rows = PyList::empty(py);
+        for row in EnvConfig::schema() {
+            let r = PyDict::new(py);
+            r.set_item("key", &row.key)?;
+            r.set_item("kind", row.field.kind.name())?;
+            r.set_item("unit", row.field.unit)?;
+            r.set_item("rule", row.field.rule.describe())?;
+            r.set_item("doc", row.field.doc.trim())?;
+            r.set_item("default", to_object(py, row.default)?)?;
+            rows.append(r)?;
+        }
+        Ok(rows)
+    })
 }

@@ -17,6 +17,11 @@ pub fn add(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("FREQ_MIN_HZ", FREQ_MIN_HZ)?;
     m.add("FREQ_MAX_HZ", FREQ_MAX_HZ)?;
     m.add("LOOKAHEAD_CLIP_M", LOOKAHEAD_CLIP_M)?;
+    // The bounds of the env's steps, of a pool's threads and of one request's memory.
+    m.add("MAX_DT", env_core::env::config::MAX_DT)?;
+    m.add("MAX_CONTROL_DT", env_core::env::config::MAX_CONTROL_DT)?;
+    m.add("MAX_THREADS", env_core::batch::parallel::MAX_THREADS)?;
+    m.add("MAX_REQUEST_BYTES", env_core::budget::MAX_REQUEST_BYTES)?;
     let randomised = Randomization::FIELDS.iter().map(|f| f.name);
     m.add("RANDOMIZATION_FIELDS", PyTuple::new(py, randomised)?)?;
     m.add("CONFIG_KEYS", PyTuple::new(py, config_keys())?)?;

@@ -7,6 +7,7 @@ mod config;
 mod constants;
 mod errors;
 mod planar;
+mod policy;
 mod render;
 mod stability;
 mod water;
@@ -22,6 +23,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(stability::floquet_oscillator, m)?)?;
     m.add_function(wrap_pyfunction!(stability::floquet_gait, m)?)?;
     m.add_function(wrap_pyfunction!(stability::stability_map, m)?)?;
+    m.add_function(wrap_pyfunction!(stability::stability_map_check, m)?)?;
     m.add_function(wrap_pyfunction!(stability::planar_paper_state, m)?)?;
     m.add_function(wrap_pyfunction!(water::projected_length_ratio, m)?)?;
     m.add_function(wrap_pyfunction!(water::lift_reduction_percent, m)?)?;
@@ -30,6 +32,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(water::footpad_cost, m)?)?;
     m.add_function(wrap_pyfunction!(water::min_running_frequency, m)?)?;
     m.add_class::<batch::PyBatch>()?;
+    m.add_class::<policy::PyMlpPolicy>()?;
     m.add_function(wrap_pyfunction!(config::default_env_config, m)?)?;
     m.add_function(wrap_pyfunction!(config::config_schema, m)?)?;
     constants::add(m)?;

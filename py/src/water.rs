@@ -14,28 +14,34 @@ use std::collections::HashMap;
 #[pyfunction]
 #[pyo3(signature = (ei, pressure_pa, length, width, load))]
 pub fn projected_length_ratio(
+    py: Python<'_>,
     ei: f64,
     pressure_pa: f64,
     length: f64,
     width: f64,
     load: &str,
 ) -> PyResult<f64> {
-    let load: Load = load.parse().py_err()?;
-    cantilever::projected_length_ratio(ei, pressure_pa, length, width, load).py_err()
+    crate::errors::guard(py, || {
+        let load: Load = load.parse().py_err()?;
+        cantilever::projected_length_ratio(ei, pressure_pa, length, width, load).py_err()
+    })
 }
 
 /// Fig. 10's lift reduction (%) of a cantilever under a uniform pressure.
 #[pyfunction]
 #[pyo3(signature = (ei, pressure_pa, length, width, load))]
 pub fn lift_reduction_percent(
+    py: Python<'_>,
     ei: f64,
     pressure_pa: f64,
     length: f64,
     width: f64,
     load: &str,
 ) -> PyResult<f64> {
-    let load: Load = load.parse().py_err()?;
-    cantilever::lift_reduction_percent(ei, pressure_pa, length, width, load).py_err()
+    crate::errors::guard(py, || {
+        let load: Load = load.parse().py_err()?;
+        cantilever::lift_reduction_percent(ei, pressure_pa, length, width, load).py_err()
+    })
 }
 
 /// Distance per step (m) on ground, `[ei][freq]`, computed in parallel.
@@ -49,9 +55,11 @@ pub fn distance_per_step_grid(
     freqs_hz: Vec<f64>,
     duration_s: f64,
 ) -> PyResult<Vec<Vec<f64>>> {
-    let p = params_from(Some(params))?;
-    let mode: FrictionMode = crate::errors::friction_mode(friction)?;
-    py.detach(|| footpad::distance_per_step_grid(&p, mode, &ei_values, &freqs_hz, duration_s)).py_err()
+    crate::errors::guard(py, || {
+        let p = params_from(Some(params))?;
+        let mode: FrictionMode = crate::errors::friction_mode(friction)?;
+        py.detach(|| footpad::distance_per_step_grid(&p, mode, &ei_values, &freqs_hz, duration_s)).py_err()
+    })
 }
 
 /// Peak pad pressure (Pa) on water at each frequency, for a pad of rigidity `pressure_ei`.
@@ -64,8 +72,10 @@ pub fn peak_pressures(
     duration_s: f64,
     pressure_ei: f64,
 ) -> PyResult<Vec<f64>> {
-    let p = params_from(Some(params))?;
-    py.detach(|| footpad::peak_pressures(&p, &freqs_hz, duration_s, pressure_ei)).py_err()
+    crate::errors::guard(py, || {
+        let p = params_from(Some(params))?;
+        py.detach(|| footpad::peak_pressures(&p, &freqs_hz, duration_s, pressure_ei)).py_err()
+    })
 }
 
 /// Ψ's terms for each EI (Eq. 15) as a dict of lists.
@@ -83,26 +93,28 @@ pub fn footpad_cost<'py>(
     pressure_ei: f64,
     friction: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let p = params_from(Some(params))?;
-    let friction: FrictionMode = crate::errors::friction_mode(friction)?;
-    let study = FootpadStudy {
-        ground_freqs_hz,
-        water_freqs_hz,
-        ground_duration_s,
-        water_duration_s,
-        pressure_ei,
-        friction,
-    };
-    let c = py.detach(|| footpad::footpad_cost(&p, &ei_values, &study)).py_err()?;
-    let d = PyDict::new(py);
-    d.set_item("ei", c.ei)?;
-    d.set_item("distance_per_step", c.distance_per_step)?;
-    d.set_item("s_max", c.s_max)?;
-    d.set_item("peak_pressure", c.peak_pressure)?;
-    d.set_item("length_ratio", c.length_ratio)?;
-    d.set_item("water_term", c.water_term)?;
-    d.set_item("ground_term", c.ground_term)?;
-    Ok(d)
+    crate::errors::guard(py, || {
+        let p = params_from(Some(params))?;
+        let friction: FrictionMode = crate::errors::friction_mode(friction)?;
+        let study = FootpadStudy {
+            ground_freqs_hz,
+            water_freqs_hz,
+            ground_duration_s,
+            water_duration_s,
+            pressure_ei,
+            friction,
+        };
+        let c = py.detach(|| footpad::footpad_cost(&p, &ei_values, &study)).py_err()?;
+        let d = PyDict::new(py);
+        d.set_item("ei", c.ei)?;
+        d.set_item("distance_per_step", c.distance_per_step)?;
+        d.set_item("s_max", c.s_max)?;
+        d.set_item("peak_pressure", c.peak_pressure)?;
+        d.set_item("length_ratio", c.length_ratio)?;
+        d.set_item("water_term", c.water_term)?;
+        d.set_item("ground_term", c.ground_term)?;
+        Ok(d)
+    })
 }
 
 /// Lowest crank frequency (Hz) at which the planar robot stays up on water, or None.
@@ -116,6 +128,8 @@ pub fn min_running_frequency(
     tol_hz: f64,
     duration_s: f64,
 ) -> PyResult<Option<f64>> {
-    let p = params_from(Some(params))?;
-    py.detach(|| footpad::min_running_frequency(&p, lo_hz, hi_hz, tol_hz, duration_s)).py_err()
+    crate::errors::guard(py, || {
+        let p = params_from(Some(params))?;
+        py.detach(|| footpad::min_running_frequency(&p, lo_hz, hi_hz, tol_hz, duration_s)).py_err()
+    })
 }

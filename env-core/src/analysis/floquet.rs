@@ -10,7 +10,7 @@
 
 use crate::analysis::poincare::PeriodicSystem;
 use crate::error::ModelError;
-use crate::math::Real;
+use crate::math::{self, Real};
 use nalgebra::{Complex, DMatrix, DVector};
 
 /// The paper's settling criterion: deviations below 2 % of their largest value (§IV-B).
@@ -36,7 +36,7 @@ pub fn eigenvalues(j: &DMatrix<Real>) -> Result<Vec<Complex<Real>>, ModelError> 
         .find_map(|&p| b.clone().try_schur(Real::EPSILON * Real::from(1u32 << p), 10_000))
         .ok_or_else(|| ModelError::Unsupported("the eigenvalue iteration did not converge".into()))?;
     let mut lambda: Vec<Complex<Real>> = schur.complex_eigenvalues().iter().copied().collect();
-    lambda.sort_by(|a, b| b.norm().total_cmp(&a.norm()).then(b.im.total_cmp(&a.im)));
+    lambda.sort_by(|a, b| math::modulus(*b).total_cmp(&math::modulus(*a)).then(b.im.total_cmp(&a.im)));
     Ok(lambda)
 }
 
@@ -77,7 +77,7 @@ fn balanced(j: &DMatrix<Real>) -> DMatrix<Real> {
 
 /// Largest modulus of the multipliers (NaN if there are none).
 pub fn max_abs(lambda: &[Complex<Real>]) -> Real {
-    lambda.iter().map(|l| l.norm()).reduce(Real::max).unwrap_or(Real::NAN)
+    lambda.iter().map(|l| math::modulus(*l)).reduce(Real::max).unwrap_or(Real::NAN)
 }
 
 /// Settling time predicted by the slowest multiplier: deviations shrink by max|λ| per period,
@@ -86,7 +86,7 @@ pub fn settling_from_multiplier(max_abs: Real, period: Real) -> Option<Real> {
     if !(max_abs.is_finite() && (0.0..1.0).contains(&max_abs)) {
         return None;
     }
-    Some(period * SETTLING_FRACTION.ln() / max_abs.ln())
+    Some(period * math::ln(SETTLING_FRACTION) / math::ln(max_abs))
 }
 
 /// Settling time measured on section samples `samples[i]` (taken at t = i T) around the fixed
@@ -402,13 +402,16 @@ mod tests {
     /// 0.3 rad scaled by 0.9, conjugated by diag(1e-4, 1, 1e4) and padded with a decoupled 0.5.
     #[test]
     fn eigenvalues_of_a_badly_scaled_matrix() {
-        let (c, s) = (0.9 * 0.3f64.cos(), 0.9 * 0.3f64.sin());
+        let (c, s) = (0.9 * math::cos(0.3), 0.9 * math::sin(0.3));
         let a = DMatrix::from_row_slice(3, 3, &[c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 0.5]);
         let d = DMatrix::from_diagonal(&DVector::from_row_slice(&[1e-4, 1.0, 1e4]));
         let d_inv = DMatrix::from_diagonal(&DVector::from_row_slice(&[1e4, 1.0, 1e-4]));
         let j = &d * &a * &d_inv;
         let l = eigenvalues(&j).unwrap();
-        assert!((l[0].norm() - 0.9).abs() < 1e-12 && (l[0].im - 0.9 * 0.3f64.sin()).abs() < 1e-12, "{l:?}");
+        assert!(
+            (math::modulus(l[0]) - 0.9).abs() < 1e-12 && (l[0].im - 0.9 * math::sin(0.3)).abs() < 1e-12,
+            "{l:?}"
+        );
         assert!((l[2].re - 0.5).abs() < 1e-12);
     }
 
@@ -427,18 +430,18 @@ mod tests {
         let l = eigenvalues(&j).unwrap();
         let numpy = [1.321103699559, 1.151844500423, 1.001806095280];
         for (got, want) in l.iter().zip(numpy) {
-            assert!((got.norm() - want).abs() < 1e-9, "{l:?}");
+            assert!((math::modulus(*got) - want).abs() < 1e-9, "{l:?}");
         }
     }
 
     #[test]
     fn eigenvalues_of_a_rotation_scaled_by_half() {
-        let (c, s) = (0.5 * 0.3f64.cos(), 0.5 * 0.3f64.sin());
+        let (c, s) = (0.5 * math::cos(0.3), 0.5 * math::sin(0.3));
         let j = DMatrix::from_row_slice(3, 3, &[c, -s, 0.0, s, c, 0.0, 0.0, 0.0, -0.1]);
         let l = eigenvalues(&j).unwrap();
-        assert!((l[0] - Complex::new(c, s)).norm() < 1e-14, "{l:?}");
-        assert!((l[1] - Complex::new(c, -s)).norm() < 1e-14);
-        assert!((l[2] - Complex::new(-0.1, 0.0)).norm() < 1e-14);
+        assert!(math::modulus(l[0] - Complex::new(c, s)) < 1e-14, "{l:?}");
+        assert!(math::modulus(l[1] - Complex::new(c, -s)) < 1e-14);
+        assert!(math::modulus(l[2] - Complex::new(-0.1, 0.0)) < 1e-14);
         assert!((max_abs(&l) - 0.5).abs() < 1e-14);
     }
 
@@ -454,7 +457,7 @@ mod tests {
     #[test]
     fn measured_settling_uses_the_two_percent_rule() {
         // Deviation 0.5^i: below 2 % of the first from i = 6.
-        let s: Vec<Vec<Real>> = (0..30).map(|i| vec![1.0 + 0.5f64.powi(i), 2.0]).collect();
+        let s: Vec<Vec<Real>> = (0..30).map(|i| vec![1.0 + math::powi(0.5, i), 2.0]).collect();
         assert_eq!(measured_settling(&s, &[1.0, 2.0], &[1e-12, 1e-12], 0.1), Some(0.6000000000000001));
         let s: Vec<Vec<Real>> = (0..30).map(|i| vec![if i % 2 == 0 { 1.0 } else { -1.0 }]).collect();
         assert_eq!(measured_settling(&s, &[0.0], &[1e-12], 0.1), None);
@@ -483,17 +486,21 @@ mod tests {
         let fit = lstsq(&[dup], 1e-9).unwrap();
         assert_eq!(fit.rank, 2);
         assert!(fit.condition > 1e8);
-        assert!(fit.multipliers[2].norm() < 1e-9, "{:?}", fit.multipliers);
+        assert!(math::modulus(fit.multipliers[2]) < 1e-9, "{:?}", fit.multipliers);
         // A constant coordinate whose mean does not round back to it (0.1, 300 times) is
         // no direction: before the constant test its rounding residue was scaled to unit RMS
         // and fitted as a multiplier of exactly 1.
         let long: Vec<Vec<Real>> =
-            (0..300).map(|i| vec![(0.3 * i as Real).sin(), (0.7 * i as Real).cos(), 0.1]).collect();
+            (0..300).map(|i| vec![math::sin(0.3 * i as Real), math::cos(0.7 * i as Real), 0.1]).collect();
         let m1: Real = long.iter().map(|v| v[2]).sum::<Real>() / 300.0;
         assert_ne!(m1, long[0][2], "the case needs a mean with rounding");
         let fit = lstsq(&[long], 1e-9).unwrap();
         assert_eq!(fit.rank, 2);
-        assert!(fit.multipliers.iter().all(|m| (m.norm() - 1.0).abs() > 1e-6), "{:?}", fit.multipliers);
+        assert!(
+            fit.multipliers.iter().all(|m| (math::modulus(*m) - 1.0).abs() > 1e-6),
+            "{:?}",
+            fit.multipliers
+        );
     }
 
     #[test]

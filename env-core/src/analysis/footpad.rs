@@ -15,7 +15,7 @@
 use crate::batch::parallel;
 use crate::dynamics::contact::FrictionMode;
 use crate::error::ModelError;
-use crate::math::Real;
+use crate::math::{self, Real};
 use crate::model::cantilever::lifting_length_ratio;
 use crate::model::params::Params;
 use crate::model::terrain::{Surface, Terrain};
@@ -98,7 +98,13 @@ fn check_values(name: &str, values: &[Real]) -> Result<(), ModelError> {
     }
 }
 
-/// Distance per step (m) on ground for every EI × frequency, `[ei][freq]`.
+/// Bytes a grid of [`distance_per_step_grid`] holds per cell, an estimate with room to spare:
+/// the core's job and result (24 B) and the bindings' list of lists of floats (≈ 32 B).
+pub const GRID_CELL_BYTES: usize = 64;
+
+/// Distance per step (m) on ground for every EI × frequency, `[ei][freq]`. The grid must fit in
+/// [`crate::budget::MAX_REQUEST_BYTES`] at [`GRID_CELL_BYTES`] a cell (the error names the
+/// longer axis); each cell's run is checked on its own, one per worker thread at a time.
 pub fn distance_per_step_grid(
     params: &Params,
     friction: FrictionMode,
@@ -108,6 +114,12 @@ pub fn distance_per_step_grid(
 ) -> Result<Vec<Vec<Real>>, ModelError> {
     check_values("ei_values", ei_values)?;
     check_values("freqs_hz", freqs_hz)?;
+    let (n_ei, n_f) = (ei_values.len(), freqs_hz.len());
+    let (name, len) = if n_ei >= n_f { ("ei_values", n_ei) } else { ("freqs_hz", n_f) };
+    let bytes = n_ei as Real * n_f as Real * GRID_CELL_BYTES as Real;
+    crate::budget::check(name, format!("{len} values"), bytes, || {
+        format!("a grid of {n_ei} EI × {n_f} frequencies is {:.3e} cells", n_ei as Real * n_f as Real)
+    })?;
     let cells: Vec<(Real, Real)> =
         ei_values.iter().flat_map(|&ei| freqs_hz.iter().map(move |&f| (ei, f))).collect();
     let s = parallel::try_map(&cells, |&(ei, f)| {
@@ -162,11 +174,12 @@ pub fn footpad_cost(
             .collect::<Result<Vec<_>, _>>()?;
         length_ratio.push(row);
     }
-    let water_term = length_ratio.iter().map(|row| row.iter().map(|r| (1.0 - r).powi(2)).sum()).collect();
+    let water_term =
+        length_ratio.iter().map(|row| row.iter().map(|r| math::powi(1.0 - r, 2)).sum()).collect();
     let ground_term = s
         .iter()
         .map(|row| {
-            row.iter().zip(&s_max).map(|(s, m)| if *m > 0.0 { (1.0 - s / m).powi(2) } else { 1.0 }).sum()
+            row.iter().zip(&s_max).map(|(s, m)| if *m > 0.0 { math::powi(1.0 - s / m, 2) } else { 1.0 }).sum()
         })
         .collect();
     Ok(FootpadCost {
@@ -205,6 +218,11 @@ pub fn min_running_frequency(
     }
     if !(hi_hz.is_finite() && hi_hz > lo_hz) {
         return Err(ModelError::option("hi_hz", hi_hz, "must be finite and > lo_hz"));
+    }
+    if hi_hz > params.motor_max_freq_hz {
+        let f_max = params.motor_max_freq_hz;
+        let why = format!("must be <= params.motor_max_freq_hz = {f_max} (the cranks' limit)");
+        return Err(ModelError::option("hi_hz", hi_hz, &why));
     }
     if !(tol_hz.is_finite() && tol_hz > 0.0) {
         return Err(ModelError::option("tol_hz", tol_hz, "must be finite and > 0"));

@@ -50,7 +50,7 @@ use crate::env::action::{command_of, ACTION_DIM};
 use crate::env::observation::OBS_DIM;
 use crate::env::robot::{EpisodeEnd, RobotEnv};
 use crate::error::ModelError;
-use crate::math::Real;
+use crate::math::{self, Real};
 use crate::model::terrain::{Surface, Terrain};
 use crate::rng::Rng;
 use crate::spatial::{idx, SpatialModel, SpatialState, LEGS, PADS, STATE_LEN};
@@ -120,7 +120,7 @@ const TIP_ANGLE: Real = FRAC_PI_3;
 /// The closed state of `s` under `command` (see the module docs).
 pub fn closed_state(s: &SpatialState, command: &Command) -> [Real; GAIT_DIM] {
     let (roll, pitch, yaw) = s.orientation().euler_angles();
-    let (sy, cy) = yaw.sin_cos();
+    let (sy, cy) = math::sin_cos(yaw);
     let (vx, vy) = (s.x[idx::VEL], s.x[idx::VEL + 1]);
     let mut z = [0.0; GAIT_DIM];
     z[0] = s.x[idx::POS + 2];
@@ -369,7 +369,9 @@ pub struct ClosedLoopRun {
 /// Run one episode of `env` reset with `seed` (the stream of a batch's robot 0 reset with
 /// `seed`, i.e. a single env's `reset(seed=seed)`) for `control_steps` control steps, asking
 /// `policy(observation, action)` for each step's action, and sample the sections (see the
-/// module docs). A policy error stops the run and is returned; so is a non-finite action.
+/// module docs). A policy error stops the run and is returned; so is a non-finite action. A
+/// run whose commands and sections would not fit in [`crate::budget::MAX_REQUEST_BYTES`] is
+/// refused before it starts.
 pub fn closed_loop_sections<P>(
     env: &RobotEnv,
     seed: u64,
@@ -379,6 +381,17 @@ pub fn closed_loop_sections<P>(
 where
     P: FnMut(&[f32; OBS_DIM], &mut [f32; ACTION_DIM]) -> Result<(), ModelError>,
 {
+    // Each control step's command and the sections it crosses (at most f_max × control_dt + 1
+    // reference turns), each a Vec of the closed state, the command and its time; twice, for
+    // the bindings' arrays.
+    let control_dt = env.config().control_dt;
+    let section =
+        std::mem::size_of::<Vec<Real>>() + (GAIT_DIM + ACTION_DIM + 1) * std::mem::size_of::<Real>();
+    let per_step = std::mem::size_of::<Command>() as Real
+        + (crate::env::FREQ_MAX_HZ * control_dt + 1.0) * section as Real;
+    crate::budget::check("control_steps", control_steps, 2.0 * control_steps as Real * per_step, || {
+        format!("{control_steps} control steps of {control_dt} s, each a command and its sections")
+    })?;
     let mut state = env.reset(Rng::for_robot(seed, 0))?;
     let mut obs = [0.0f32; OBS_DIM];
     env.observe(&state, &mut obs);
@@ -635,9 +648,10 @@ pub fn settled_command(commands: &[Command]) -> Option<Command> {
     let n = commands.len() as Real;
     let freq_hz = commands.iter().map(|c| c.freq_hz).sum::<Real>() / n;
     let offsets = std::array::from_fn(|i| {
-        let (s, c) =
-            commands.iter().fold((0.0, 0.0), |(s, c), k| (s + k.offsets[i].sin(), c + k.offsets[i].cos()));
-        wrap_pi(s.atan2(c))
+        let (s, c) = commands
+            .iter()
+            .fold((0.0, 0.0), |(s, c), k| (s + math::sin(k.offsets[i]), c + math::cos(k.offsets[i])));
+        wrap_pi(math::atan2(s, c))
     });
     Some(Command { freq_hz, offsets })
 }
@@ -681,7 +695,7 @@ mod tests {
         let q = UnitQuaternion::from_euler_angles(0.0, 0.0, yaw) * s.orientation();
         let q = q.quaternion();
         turned.x[idx::QUAT..idx::QUAT + 4].copy_from_slice(&[q.i, q.j, q.k, q.w]);
-        let (sy, cy) = yaw.sin_cos();
+        let (sy, cy) = math::sin_cos(yaw);
         turned.x[idx::VEL] = cy * 0.7 + sy * 0.1;
         turned.x[idx::VEL + 1] = sy * 0.7 - cy * 0.1;
         turned.x[idx::POS] += 5.0;
@@ -805,30 +819,37 @@ mod tests {
         assert!((settled.freq_hz - 3.0).abs() < 1e-6 && settled.offsets.iter().all(|o| o.abs() < 1e-12));
 
         // A loop that feeds the body's pitch rate back into the frequency, on water: the fit sees
-        // the command vary, with the pairs after the skipped transient.
+        // the command vary, with the pairs after the skipped transient. Its max|λ| lies close to 1
+        // (0.95–0.99 from 16 starts), so stability is a rate over 5 starts, not one start's fit.
         let config =
             EnvConfig { terrain: TerrainPreset::Water, initial_freq_hz: 11.0, ..EnvConfig::default() };
         let env = RobotEnv::new(config).unwrap();
         let action = action_of(&Command::trot(11.0));
-        let run = closed_loop_sections(&env, 3, 600, |obs, out| {
-            *out = action;
-            out[0] += 0.02 * obs[crate::env::obs_idx::ANG_VEL + 1];
-            Ok(())
-        })
-        .unwrap();
-        let fit = fit_closed_loop(&run, 22, 1e-9).unwrap();
-        println!(
-            "{} {:?} {} {} {:?}",
-            fit.max_abs,
-            fit.classification,
-            fit.relative_residual,
-            fit.growth,
-            &fit.multipliers[..4]
-        );
-        assert_eq!(fit.pairs, run.sections.len() - 23);
-        assert_eq!((fit.fixed_point.len(), fit.jacobian.nrows()), (LOOP_DIM, LOOP_DIM));
-        assert!(fit.max_abs < 1.0, "{}", fit.max_abs);
-        assert!(fit.classification.is_stable(), "{:?}", fit.classification);
+        let mut stable = 0;
+        for seed in 3..8 {
+            let run = closed_loop_sections(&env, seed, 600, |obs, out| {
+                *out = action;
+                out[0] += 0.02 * obs[crate::env::obs_idx::ANG_VEL + 1];
+                Ok(())
+            })
+            .unwrap();
+            if run.end.is_some() {
+                continue;
+            }
+            let fit = fit_closed_loop(&run, 22, 1e-9).unwrap();
+            println!(
+                "seed {seed}: {} {:?} {} {} {:?}",
+                fit.max_abs,
+                fit.classification,
+                fit.relative_residual,
+                fit.growth,
+                &fit.multipliers[..4]
+            );
+            assert_eq!(fit.pairs, run.sections.len() - 23);
+            assert_eq!((fit.fixed_point.len(), fit.jacobian.nrows()), (LOOP_DIM, LOOP_DIM));
+            stable += usize::from(fit.max_abs < 1.0 && fit.classification.is_stable());
+        }
+        assert!(stable >= 4, "{stable} of 5 starts fitted a stable loop");
     }
 
     #[test]

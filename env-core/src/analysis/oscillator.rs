@@ -10,7 +10,7 @@
 use crate::analysis::poincare::PeriodicSystem;
 use crate::dynamics::integrator::{rk4_step, OdeSystem};
 use crate::error::ModelError;
-use crate::math::Real;
+use crate::math::{self, Real};
 use std::f64::consts::TAU;
 
 /// The forced Duffing oscillator (unit mass). Closed state z = [x, ẋ].
@@ -58,7 +58,7 @@ impl Default for ForcedOscillator {
 impl OdeSystem<2> for ForcedOscillator {
     fn derivative(&self, t: Real, z: &[Real; 2]) -> [Real; 2] {
         let [x, v] = *z;
-        let forcing = self.force * (TAU * self.freq_hz * t).cos();
+        let forcing = self.force * math::cos(TAU * self.freq_hz * t);
         [v, forcing - self.damping * v - self.stiffness * x - self.cubic * x * x * x]
     }
 }

@@ -363,8 +363,61 @@ fn check(o: &FloquetOptions) -> Result<(), ModelError> {
     Ok(())
 }
 
+/// Copies of a transient section held at once: the system's own record of the run, the
+/// orbit's, the sections in the sampled coordinates, and the bindings' array of them.
+const TRANSIENT_COPIES: Real = 4.0;
+
+/// The memory (bytes) an analysis of a system of dimension `dim` holds for its section samples
+/// at its peak: the transient's ([`TRANSIENT_COPIES`] copies), then the perturbed runs' (two:
+/// the run and its sampled coordinates) with the least squares. Each section is a `Vec` of
+/// `dim` numbers.
+fn request_bytes(o: &FloquetOptions, dim: usize) -> (Real, Real) {
+    let section = (std::mem::size_of::<Vec<Real>>() + dim * std::mem::size_of::<Real>()) as Real;
+    let transient = TRANSIENT_COPIES * (o.transient_periods as Real + 1.0) * section;
+    let runs = if o.perturbed_runs == 0 { 3 * dim } else { o.perturbed_runs } as Real;
+    let perturbed = match (o.method, o.samples) {
+        (Method::Lstsq, Samples::Perturbed) => 2.0 * runs * (o.perturbed_periods as Real + 1.0) * section,
+        _ => 0.0,
+    };
+    (transient, perturbed)
+}
+
+/// The analysis' samples must fit in [`crate::budget::MAX_REQUEST_BYTES`]: the error names
+/// `transient_periods`, or for the perturbed runs the larger of `perturbed_runs` and
+/// `perturbed_periods`.
+fn check_memory(o: &FloquetOptions, dim: usize) -> Result<(), ModelError> {
+    let (transient, perturbed) = request_bytes(o, dim);
+    let section = (std::mem::size_of::<Vec<Real>>() + dim * std::mem::size_of::<Real>()) as Real;
+    if transient >= perturbed {
+        let periods = o.transient_periods;
+        return crate::budget::check("transient_periods", periods, transient + perturbed, || {
+            format!(
+                "a transient of {periods} periods: {} sections of {dim} numbers, {} each, held in \
+                 {TRANSIENT_COPIES} copies",
+                periods + 1,
+                crate::budget::shown(section)
+            )
+        });
+    }
+    let runs = if o.perturbed_runs == 0 { 3 * dim } else { o.perturbed_runs };
+    let (name, value) = if o.perturbed_runs >= o.perturbed_periods {
+        ("perturbed_runs", o.perturbed_runs)
+    } else {
+        ("perturbed_periods", o.perturbed_periods)
+    };
+    crate::budget::check(name, value, transient + perturbed, || {
+        format!(
+            "{runs} perturbed runs of {} periods: {} sections of {dim} numbers, {} each, held in two copies",
+            o.perturbed_periods,
+            runs as Real * (o.perturbed_periods as Real + 1.0),
+            crate::budget::shown(section)
+        )
+    })
+}
+
 /// Run the transient, estimate the multipliers with `options.method` and classify the run
-/// (see the module docs for the rules). Errors are bad options or an unsupported combination
+/// (see the module docs for the rules). Errors are bad options (samples too many to hold in
+/// [`crate::budget::MAX_REQUEST_BYTES`] among them, refused first) or an unsupported combination
 /// (shooting or perturbed samples on a system without a smooth map, the paper state on a
 /// system without one); a blow-up is a [`Classification::Diverged`] result, not an error.
 pub fn analyse<S: PeriodicSystem + ?Sized>(
@@ -373,6 +426,7 @@ pub fn analyse<S: PeriodicSystem + ?Sized>(
 ) -> Result<FloquetAnalysis, ModelError> {
     let o = *options;
     check(&o)?;
+    check_memory(&o, system.dim())?;
     let needs_map = o.method == Method::Shooting || o.samples == Samples::Perturbed;
     if needs_map && !system.smooth_map() {
         return Err(ModelError::Unsupported(
@@ -521,17 +575,18 @@ pub fn analyse<S: PeriodicSystem + ?Sized>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math;
 
     #[test]
     fn tail_period_finds_the_smallest_repetition() {
         let scale = [1.0];
-        let p1: Vec<Vec<Real>> = (0..10).map(|i| vec![1.0 + 0.1f64.powi(i)]).collect();
+        let p1: Vec<Vec<Real>> = (0..10).map(|i| vec![1.0 + math::powi(0.1, i)]).collect();
         assert_eq!(tail_period(&p1, &scale, 1e-6, 4), Some(1));
         let p2: Vec<Vec<Real>> = (0..10).map(|i| vec![(i % 2) as Real]).collect();
         assert_eq!(tail_period(&p2, &scale, 1e-6, 4), Some(2));
         let p3: Vec<Vec<Real>> = (0..12).map(|i| vec![(i % 3) as Real]).collect();
         assert_eq!(tail_period(&p3, &scale, 1e-6, 4), Some(3));
-        let none: Vec<Vec<Real>> = (0..12).map(|i| vec![(i as Real).sin()]).collect();
+        let none: Vec<Vec<Real>> = (0..12).map(|i| vec![math::sin(i as Real)]).collect();
         assert_eq!(tail_period(&none, &scale, 1e-6, 4), None);
     }
 
@@ -539,11 +594,11 @@ mod tests {
     fn classification_rules() {
         let scale = [1.0];
         let center = [0.0];
-        let decaying: Vec<Vec<Real>> = (0..30).map(|i| vec![0.7f64.powi(i)]).collect();
-        let growing: Vec<Vec<Real>> = (0..20).map(|i| vec![1.3f64.powi(i)]).collect();
+        let decaying: Vec<Vec<Real>> = (0..30).map(|i| vec![math::powi(0.7, i)]).collect();
+        let growing: Vec<Vec<Real>> = (0..20).map(|i| vec![math::powi(1.3, i)]).collect();
         // Wandering at 2 % of the first deviation: passes the 2 % settling rule, not `converges`.
         let wandering: Vec<Vec<Real>> =
-            (0..20).map(|i| vec![if i == 0 { 1.0 } else { 0.015 * (i as Real).sin() }]).collect();
+            (0..20).map(|i| vec![if i == 0 { 1.0 } else { 0.015 * math::sin(i as Real) }]).collect();
         assert!(converges(&decaying, &center, &scale));
         assert!(!converges(&wandering, &center, &scale));
         let orbit = |m: Real| Some((&center[..], m));

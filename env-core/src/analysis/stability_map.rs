@@ -119,6 +119,29 @@ impl StabilityMap {
     }
 }
 
+/// Bytes a map holds per cell, an estimate with room to spare: the core's job, seed and cell
+/// (≈ 0.3 kB with its multipliers), and the bindings' and the Python map's row of it (a dict of
+/// seven values and a multiplier array, ≈ 1 kB).
+pub const MAP_CELL_BYTES: usize = 2048;
+
+/// Whether a map of `ei` × `k_d` × `freq_hz` values fits in
+/// [`crate::budget::MAX_REQUEST_BYTES`] at [`MAP_CELL_BYTES`] a cell; the error names the
+/// longest axis (the first of equals: shortening it shrinks the map most). The cells' own runs are checked by
+/// [`analyse`], one per worker thread at a time.
+pub fn check_grid(ei: usize, k_d: usize, freq_hz: usize) -> Result<(), ModelError> {
+    let cells = ei as Real * k_d as Real * freq_hz as Real;
+    let (name, len) = [("ei", ei), ("k_d", k_d), ("freq_hz", freq_hz)]
+        .into_iter()
+        .min_by_key(|&(_, len)| std::cmp::Reverse(len))
+        .expect("three axes");
+    crate::budget::check(name, format!("{len} values"), cells * MAP_CELL_BYTES as Real, || {
+        format!(
+            "a map of {ei} EI × {k_d} K_d × {freq_hz} frequencies is {cells:.3e} cells of {}",
+            crate::budget::shown(MAP_CELL_BYTES as Real)
+        )
+    })
+}
+
 /// Analyse one cell: the planar robot with `spec.base`, EI `ei`, K_d `k_d` at `freq_hz`.
 pub fn analyse_cell(
     spec: &MapSpec,
@@ -210,6 +233,7 @@ pub fn stability_map_watched(
             return Err(ModelError::option(name, 0.0, "the sweep needs at least one value"));
         }
     }
+    check_grid(spec.ei.len(), spec.k_d.len(), spec.freq_hz.len())?;
     let jobs: Vec<(Real, Real, Real)> = spec
         .ei
         .iter()

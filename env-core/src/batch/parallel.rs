@@ -2,6 +2,34 @@
 //! on, a plain loop otherwise. Results keep the input order, so a sweep's output is the same
 //! whatever the thread count.
 
+use crate::error::ModelError;
+
+/// The most threads a dedicated pool may have (the bindings' `num_threads`): 1024. Rayon starts
+/// every thread of a pool when it builds it, each an OS thread with its own stack (2 MiB of
+/// address space by default), so a pool of 10⁶ runs into the process's thread limit after
+/// minutes of spawning; and the work is CPU-bound (one robot's control step, one sweep cell), so
+/// threads beyond the cores only add switching. A fixed number rather than a multiple of this
+/// machine's cores, so that a configuration accepted on one machine is accepted on every one
+/// (like [`crate::budget::MAX_REQUEST_BYTES`]); 1024 is above the cores of any single machine
+/// these pools run on.
+pub const MAX_THREADS: usize = 1024;
+
+/// `threads` as a pool size if it is in [1, [`MAX_THREADS`]], else an error naming
+/// `num_threads`.
+pub fn check_threads(threads: i64) -> Result<usize, ModelError> {
+    match usize::try_from(threads) {
+        Ok(k) if (1..=MAX_THREADS).contains(&k) => Ok(k),
+        _ => Err(ModelError::option(
+            "num_threads",
+            threads as f64,
+            &format!(
+                "must be in [1, {MAX_THREADS}] or None: each is an OS thread started at once, and \
+                 threads beyond the cores add no speed"
+            ),
+        )),
+    }
+}
+
 /// `items.iter().map(f).collect()`, in parallel when the `parallel` feature is enabled.
 pub fn map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync + Send) -> Vec<R> {
     #[cfg(feature = "parallel")]

@@ -64,14 +64,33 @@ fn check(name: &str, expected: usize, got: usize) -> Result<(), ModelError> {
     }
 }
 
+/// Bytes per robot that a batch's caller holds beside it, an estimate with room to spare: the
+/// [`BatchInfo`] columns (≈ 0.15 kB), the observation, action, reward and flag buffers and the
+/// info as float64 arrays (≈ 0.5 kB), and the Python vector env's per-env seed and random
+/// generator (≈ 1.5 kB measured).
+pub const CALLER_BYTES_PER_ROBOT: usize = 4096;
+
 impl Batch {
-    /// `n` ≥ 1 robots of `config` (validated), reset with seed 0.
+    /// `n` ≥ 1 robots of `config` (validated), reset with seed 0. Errors name `n` as the
+    /// bindings do, `num_envs`; `n` robots must fit in [`crate::budget::MAX_REQUEST_BYTES`]
+    /// (each its state, its command and [`CALLER_BYTES_PER_ROBOT`]), checked on the first
+    /// robot before the others are allocated.
     pub fn new(config: EnvConfig, n: usize) -> Result<Self, ModelError> {
         if n == 0 {
-            return Err(ModelError::option("num_robots", 0.0, "must be >= 1"));
+            return Err(ModelError::option("num_envs", 0.0, "must be >= 1"));
         }
         let env = RobotEnv::new(config)?;
-        let robots = (0..n).map(|i| env.reset(Rng::for_robot(0, i as u64))).collect::<Result<Vec<_>, _>>()?;
+        let first = env.reset(Rng::for_robot(0, 0))?;
+        let per_robot = first.bytes() + std::mem::size_of::<Command>() + CALLER_BYTES_PER_ROBOT;
+        crate::budget::check("num_envs", n, n as f64 * per_robot as f64, || {
+            format!(
+                "{n} robots of {} each (state {}, with the caller's buffers)",
+                crate::budget::shown(per_robot as f64),
+                crate::budget::shown(first.bytes() as f64)
+            )
+        })?;
+        let rest = (1..n).map(|i| env.reset(Rng::for_robot(0, i as u64)));
+        let robots = std::iter::once(Ok(first)).chain(rest).collect::<Result<Vec<_>, _>>()?;
         Ok(Self { env, robots, commands: vec![Command::pronk(0.0); n] })
     }
 

@@ -204,6 +204,7 @@ impl DcDrive {
 mod tests {
     use super::*;
     use crate::dynamics::integrator::{rk4_step, OdeSystem};
+    use crate::math;
 
     /// A kinematic crank: angle and speed under an acceleration held over each step.
     fn advance(angle: &mut Real, speed: &mut Real, accel: Real, dt: Real) {
@@ -309,7 +310,7 @@ mod tests {
         fn load(t: Real, speed: Real) -> Real {
             // A leg-like load: a periodic torque that sometimes drives the crank forward, and
             // a damper.
-            0.02 * (7.0 * t).sin() + 0.01 + 2e-4 * speed
+            0.02 * math::sin(7.0 * t) + 0.01 + 2e-4 * speed
         }
     }
 

@@ -1,7 +1,7 @@
 //! Ground contact (Eq. 8, docs/model.md §4): the visco-elastic normal force on a contact point and the
 //! friction laws (Eqs. 9–10 stick/slip, or a regularised Coulomb law).
 
-use crate::math::{tanh, Real, Vec3};
+use crate::math::{self, tanh, Real, Vec3};
 
 /// Normal force of Eq. 8 read dissipatively (docs/model.md §4): F_n = max(0, a δ³ (1 − b v_y)) for a
 /// point at penetration δ = −y > 0 moving vertically at `v_y` (m/s, up positive).
@@ -19,14 +19,14 @@ pub fn normal_energy(delta: Real, a: Real) -> Real {
     if delta <= 0.0 {
         0.0
     } else {
-        0.25 * a * delta.powi(4)
+        0.25 * a * math::powi(delta, 4)
     }
 }
 
 /// Regularised Coulomb friction (docs/model.md §4): F_t = −μ_k F_n tanh(v_t / v_s).
 #[inline]
 pub fn regularized_friction(f_n: Real, v_t: Real, mu_k: Real, v_s: Real) -> Real {
-    -mu_k * f_n * (v_t / v_s).tanh()
+    -mu_k * f_n * math::tanh(v_t / v_s)
 }
 
 /// Regularised Coulomb friction in the surface's plane (docs/model.md §4, spatial robot):
@@ -71,7 +71,7 @@ mod tests {
     #[test]
     fn static_penetration_is_1_25_mm_at_0_49_n() {
         let p = Params::default();
-        let delta = (0.49 / p.contact_a).cbrt();
+        let delta = math::cbrt(0.49 / p.contact_a);
         assert!((delta - 1.25e-3).abs() / 1.25e-3 < 0.01);
         assert!((normal_force(1.25e-3, 0.0, p.contact_a, p.contact_b) - 0.488).abs() < 0.005);
     }
@@ -129,7 +129,7 @@ mod tests {
         let v = Vec3::new(0.03, -0.04, 0.0);
         let f = regularized_friction_3d(2.0, v, 0.6, 0.01);
         assert!((f.normalize() + v.normalize()).norm() < 1e-12, "{f:?}");
-        assert!((f.norm() - 0.6 * 2.0 * (5.0f64).tanh()).abs() < 1e-12);
+        assert!((f.norm() - 0.6 * 2.0 * math::tanh(5.0)).abs() < 1e-12);
         assert_eq!(regularized_friction_3d(2.0, Vec3::zeros(), 0.6, 0.01), Vec3::zeros());
     }
 }

@@ -72,6 +72,7 @@ pub fn rk4_step<S: OdeSystem<N>, const N: usize>(system: &S, t: Real, x: &[Real;
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math;
 
     struct Oscillator;
     impl OdeSystem<2> for Oscillator {
@@ -85,14 +86,14 @@ mod tests {
     const L: [[Real; 2]; 2] = [[0.0, 1.0], [-1e4, -10_001.0]];
     impl OdeSystem<2> for Split {
         fn derivative(&self, t: Real, _x: &[Real; 2]) -> [Real; 2] {
-            [0.0, t.sin()]
+            [0.0, math::sin(t)]
         }
     }
 
     struct Full;
     impl OdeSystem<2> for Full {
         fn derivative(&self, t: Real, x: &[Real; 2]) -> [Real; 2] {
-            [L[0][0] * x[0] + L[0][1] * x[1], L[1][0] * x[0] + L[1][1] * x[1] + t.sin()]
+            [L[0][0] * x[0] + L[0][1] * x[1], L[1][0] * x[0] + L[1][1] * x[1] + math::sin(t)]
         }
     }
 
@@ -101,8 +102,8 @@ mod tests {
         // (e^{bτ} − e^{aτ})/(b − a) L.
         let dt = t_end / n as Real;
         let (a, b, tau) = (-1.0_f64, -1e4_f64, 0.5 * dt);
-        let c0 = (b * (a * tau).exp() - a * (b * tau).exp()) / (b - a);
-        let c1 = ((b * tau).exp() - (a * tau).exp()) / (b - a);
+        let c0 = (b * math::exp(a * tau) - a * math::exp(b * tau)) / (b - a);
+        let c1 = (math::exp(b * tau) - math::exp(a * tau)) / (b - a);
         let flow = |x: &[Real; 2]| {
             [
                 c0 * x[0] + c1 * (L[0][0] * x[0] + L[0][1] * x[1]),
@@ -142,7 +143,7 @@ mod tests {
             for i in 0..n {
                 x = rk4_step(&Oscillator, i as f64 * dt, &x, dt);
             }
-            (x[0] - 1f64.cos()).abs()
+            (x[0] - math::cos(1.0)).abs()
         };
         let ratio = err(20) / err(40);
         assert!((ratio - 16.0).abs() < 1.0, "error ratio {ratio}");

@@ -351,6 +351,7 @@ impl Water {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math;
     use crate::model::pad::Pad;
 
     fn still_pad(depth: Real, phi: Real) -> (Water, PadPoints) {
@@ -423,7 +424,7 @@ mod tests {
             };
             impulse += (total - no_slap) * t_end / n as Real;
         }
-        let expected = 4.0 / 3.0 * p.rho_water * p.r_f.powi(3) * u;
+        let expected = 4.0 / 3.0 * p.rho_water * math::powi(p.r_f, 3) * u;
         assert!((impulse - expected).abs() / expected < 1e-3, "{impulse} vs {expected}");
     }
 

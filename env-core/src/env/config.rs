@@ -138,8 +138,15 @@ pub const MAX_START_SPEED: Real = 5.0;
 pub const MAX_START_HEIGHT: Real = 0.5;
 /// The longest control step (s): the period of the slowest gait the action commands.
 pub const MAX_CONTROL_DT: Real = 1.0;
-/// The longest physics step (s) that follows the ground contact (see `dt`).
-pub const MAX_DT: Real = 2e-3;
+/// The longest physics step (s): 6.25e-4, the largest step the spatial convergence study shows
+/// converged within its tolerance (README, "The spatial robot's step"; `cargo run --release -p
+/// env-core --example spatial_convergence`): ensemble mean speeds of all nine cases within 2 % of
+/// the 50 µs reference (water ≤ 0.25 %, ground and the mixed track ≤ 1.75 %, none of 576 runs
+/// tipped over or sank), while the next step studied, 0.714 ms, is off by up to 7.4 % (ground
+/// bound 10 Hz). A longer step is not a cheaper model but a different one: the stiff pad contact
+/// (a period of about 8 ms) is followed with too few steps, and the old bound, 2e-3 s, ended 8
+/// of 129 randomised mixed-track episodes as diverged (32 of 83 at `control_dt` = 1 s).
+pub const MAX_DT: Real = 6.25e-4;
 
 config_struct! {
     /// Reward weights (see [`crate::env::reward`] for the terms). Each must be finite and in
@@ -283,11 +290,12 @@ config_struct! {
         /// every gait.
         control_dt: Real = 0.05, "s", Rule::UpTo(MAX_CONTROL_DT);
         /// Physics step, chosen by the spatial convergence study (README, `cargo run --release
-        /// -p env-core --example spatial_convergence`: gait statistics on water within 2 % of a
-        /// 50 µs reference; 2.5e-4 for 1 %). At most 2e-3 s: a pad on the ground is a stiff
-        /// contact ringing with a period of about 8 ms, which fixed-step RK4 follows only with
-        /// several steps per period (at 2.5e-3 s a 12 Hz trot on ground tips over spuriously, at
-        /// 1e-2 s the state diverges in the first control step).
+        /// -p env-core --example spatial_convergence`: gait statistics within 2 % of a 50 µs
+        /// reference; 2.5e-4 for tighter numbers). At most 6.25e-4 s ([`MAX_DT`]), the largest
+        /// step the study shows converged: a pad on the ground is a stiff contact ringing with a
+        /// period of about 8 ms, which fixed-step RK4 follows only with many steps per period (at
+        /// 0.714 ms a ground bound is 7 % off, at 2e-3 s randomised episodes diverge, at 1e-2 s
+        /// the state diverges in the first control step).
         dt: Real = 6.25e-4, "s", Rule::UpTo(MAX_DT);
         /// Frequency of the trot that is the command at reset, before the first action. A start
         /// on ground is at rest with the cranks still (the policy spins the motors up); a start
@@ -525,8 +533,8 @@ mod tests {
         // 0.05 / 2e-4 is 249.99999999999997 in floating point: rounding accepts it.
         let c = EnvConfig { dt: 2e-4, ..EnvConfig::default() };
         assert_eq!(c.validate().unwrap(), 250);
-        let c = EnvConfig { control_dt: 0.01, dt: 1e-3, ..EnvConfig::default() };
-        assert_eq!(c.validate().unwrap(), 10);
+        let c = EnvConfig { control_dt: 0.01, dt: 5e-4, ..EnvConfig::default() };
+        assert_eq!(c.validate().unwrap(), 20);
         let c = EnvConfig { control_dt: 1e-4, ..EnvConfig::default() };
         assert!(matches!(c.validate(), Err(ModelError::InvalidOption { name, .. }) if name == "control_dt"));
     }
@@ -582,7 +590,7 @@ mod tests {
         let up = |v: Real| v * (1.0 + 1e-12);
         let cases: [(&str, Real, &str); 18] = [
             ("control_dt", 1.0, "(0, 1]"),
-            ("dt", 2e-3, "(0, 0.002]"),
+            ("dt", 6.25e-4, "(0, 0.000625]"),
             ("start_speed", 5.0, "[0, 5]"),
             ("reset_clearance", 0.5, "[0, 0.5]"),
             ("initial_freq_hz", 15.0, "[0, params.motor_max_freq_hz = 15]"),
@@ -603,7 +611,7 @@ mod tests {
         for (key, max, shown) in cases {
             let mut c = EnvConfig::default();
             if key == "control_dt" {
-                c.dt = 1e-3; // 1 s is a whole number of these
+                c.dt = 5e-4; // 1 s is a whole number of these
             }
             c.set(key, Value::Real(max)).unwrap();
             assert!(c.validate().is_ok(), "{key} = {max} is its bound");

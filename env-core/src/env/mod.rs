@@ -5,6 +5,7 @@
 pub mod action;
 pub mod config;
 pub mod observation;
+pub mod policy;
 pub mod reward;
 pub mod robot;
 pub mod schema;

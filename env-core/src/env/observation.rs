@@ -28,7 +28,7 @@
 //! produce) is written as 0 and reported, and the robot is then terminated as diverged.
 
 use crate::drive::Command;
-use crate::math::{Real, Vec3};
+use crate::math::{self, Real, Vec3};
 use crate::model::terrain::{Surface, Terrain};
 use crate::spatial::{idx, SpatialModel, SpatialState, LEGS};
 use std::f64::consts::TAU;
@@ -178,7 +178,7 @@ pub fn write_observation(
     put3(obs, ANG_VEL, state.omega());
     let feet = foot_x(model, state);
     for leg in 0..LEGS {
-        let (s, c) = state.crank_angle(leg).sin_cos();
+        let (s, c) = math::sin_cos(state.crank_angle(leg));
         obs[CRANK_PHASE + 2 * leg] = s as f32;
         obs[CRANK_PHASE + 2 * leg + 1] = c as f32;
         obs[CRANK_SPEED + leg] = (state.crank_speed(leg) / TAU) as f32;
@@ -203,7 +203,7 @@ pub fn write_observation(
     // The body's forward axis, rot · x̂, on the ground plane (a body pointing straight up or down
     // has no heading: (0, 1) then).
     let (fx, fy) = (rot[(0, 0)], rot[(1, 0)]);
-    let r = fx.hypot(fy);
+    let r = math::hypot(fx, fy);
     let (sin_h, cos_h) = if r > 1e-9 { (fy / r, fx / r) } else { (0.0, 1.0) };
     obs[HEADING] = sin_h as f32;
     obs[HEADING + 1] = cos_h as f32;
@@ -275,7 +275,7 @@ mod tests {
             state.x[idx::QUAT..idx::QUAT + 4].copy_from_slice(&[q.i, q.j, q.k, q.w]);
             write_observation(&mut obs, &model, &Terrain::default(), &state, &cmd, &[false; LEGS]);
             let (s, c) = (obs[obs_idx::HEADING] as Real, obs[obs_idx::HEADING + 1] as Real);
-            assert!((s - yaw.sin()).abs() < 1e-6 && (c - yaw.cos()).abs() < 1e-6, "{yaw}: {s} {c}");
+            assert!((s - math::sin(yaw)).abs() < 1e-6 && (c - math::cos(yaw)).abs() < 1e-6, "{yaw}: {s} {c}");
         }
     }
 

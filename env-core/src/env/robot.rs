@@ -41,7 +41,7 @@ use crate::env::config::EnvConfig;
 use crate::env::observation::{write_observation, OBS_DIM};
 use crate::env::reward::{RewardTerms, StepOutcome};
 use crate::error::ModelError;
-use crate::math::Real;
+use crate::math::{self, Real};
 use crate::model::terrain::{Surface, Terrain};
 use crate::rng::Rng;
 use crate::spatial::{idx, SpatialModel, SpatialState, LEGS, STATE_LEN};
@@ -285,8 +285,8 @@ impl RobotEnv {
         let q = q.quaternion();
         physics.x[idx::QUAT..idx::QUAT + 4].copy_from_slice(&[q.i, q.j, q.k, q.w]);
         let forward = if running { c.start_speed } else { 0.0 };
-        physics.x[idx::VEL] = forward * yaw.cos() + vx;
-        physics.x[idx::VEL + 1] = forward * yaw.sin() + vy;
+        physics.x[idx::VEL] = forward * math::cos(yaw) + vx;
+        physics.x[idx::VEL + 1] = forward * math::sin(yaw) + vy;
         state.start_x = physics.x[idx::POS];
         state.furthest_x = state.start_x;
         state.info = blank_info(state.terrain.surface_at(state.start_x));
@@ -353,7 +353,7 @@ impl RobotEnv {
         let c = &self.config;
         let (model, terrain) = (&state.model, &state.terrain);
         let physics = &mut state.physics;
-        let (sin_pitch, cos_roll) = (c.termination.max_pitch.sin(), c.termination.max_roll.cos());
+        let (sin_pitch, cos_roll) = (math::sin(c.termination.max_pitch), math::cos(c.termination.max_roll));
         let x_start = physics.x[idx::POS];
         let energy_start = physics.energy_drawn();
         let mut contact = state.info.contact;
@@ -494,7 +494,7 @@ fn tipped(x: &[Real; STATE_LEN], sin_max_pitch: Real, cos_max_roll: Real) -> boo
     let r20 = 2.0 * (qx * qz - qw * qy);
     let r21 = 2.0 * (qy * qz + qw * qx);
     let r22 = 1.0 - 2.0 * (qx * qx + qy * qy);
-    r20.abs() > sin_max_pitch || r22 < cos_max_roll * r21.hypot(r22)
+    r20.abs() > sin_max_pitch || r22 < cos_max_roll * math::hypot(r21, r22)
 }
 
 #[cfg(test)]
@@ -513,7 +513,11 @@ mod tests {
             x[idx::QUAT..idx::QUAT + 4].copy_from_slice(&[q.i, q.j, q.k, q.w]);
             let (roll, pitch, _) = q.euler_angles();
             let want = roll.abs() > max_roll || pitch.abs() > max_pitch;
-            assert_eq!(tipped(&x, max_pitch.sin(), max_roll.cos()), want, "roll {roll} pitch {pitch}");
+            assert_eq!(
+                tipped(&x, math::sin(max_pitch), math::cos(max_roll)),
+                want,
+                "roll {roll} pitch {pitch}"
+            );
             both[want as usize] += 1;
         }
         assert!(both[0] > 1000 && both[1] > 1000, "{both:?}");

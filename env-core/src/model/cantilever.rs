@@ -11,7 +11,7 @@
 //! the clamp angle 0: found by bisection.
 
 use crate::error::ModelError;
-use crate::math::{cross, dir, Real, Vec2};
+use crate::math::{self, cross, dir, Real, Vec2};
 
 /// How the distributed load is directed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -45,7 +45,7 @@ fn integrate_from_tip(q: Real, load: Load, tip_angle: Real) -> (Real, Vec2) {
     let load_at = |theta: Real| -> Vec2 {
         match load {
             // Pressure pushing on the beam's lower face: along its upward normal.
-            Load::Follower => Vec2::new(-theta.sin(), theta.cos()) * q,
+            Load::Follower => Vec2::new(-math::sin(theta), math::cos(theta)) * q,
             Load::Dead => Vec2::new(0.0, q),
         }
     };
@@ -92,7 +92,7 @@ pub fn tip_position(q: Real, load: Load) -> Vec2 {
     };
     // Tip relative to the clamp, rotated into the clamp frame.
     let rel = -clamp;
-    let (s, c) = (-clamp_angle).sin_cos();
+    let (s, c) = math::sin_cos(-clamp_angle);
     Vec2::new(c * rel.x - s * rel.y, s * rel.x + c * rel.y)
 }
 
@@ -122,7 +122,7 @@ pub fn projected_length_ratio(
     check("pressure_pa", pressure_pa, true)?;
     check("length", length, false)?;
     check("width", width, false)?;
-    let q = pressure_pa * width * length.powi(3) / ei;
+    let q = pressure_pa * width * math::powi(length, 3) / ei;
     Ok(tip_position(q, load).x)
 }
 
@@ -155,7 +155,7 @@ pub fn lifting_length_ratio(
     width: Real,
 ) -> Result<Real, ModelError> {
     let ratio = projected_length_ratio(ei, pressure_pa, length, width, Load::Follower)?;
-    let q = pressure_pa * width * length.powi(3) / ei;
+    let q = pressure_pa * width * math::powi(length, 3) / ei;
     Ok(if q >= fold_back_load() { 0.0 } else { ratio.clamp(0.0, 1.0) })
 }
 
@@ -220,7 +220,8 @@ mod tests {
         assert!((q0 - 14.33).abs() < 0.02, "{q0}");
         // Far beyond, the spiral's tip projects forward again, but it carries no lift.
         assert!(tip_position(200.0, Load::Follower).x > 0.0);
-        let ratio = |q: Real| lifting_length_ratio(1.0, q / (0.04 * 0.04f64.powi(3)), 0.04, 0.04).unwrap();
+        let ratio =
+            |q: Real| lifting_length_ratio(1.0, q / (0.04 * math::powi(0.04, 3)), 0.04, 0.04).unwrap();
         assert_eq!(ratio(200.0), 0.0);
         assert_eq!(ratio(q0 + 0.01), 0.0);
         assert!((ratio(1.0) - 0.991).abs() < 0.002);

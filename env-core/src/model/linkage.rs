@@ -8,7 +8,7 @@
 //! pad direction φ = angle(u) − `pad_mount_angle`.
 
 use crate::error::ModelError;
-use crate::math::{cross, Real, Vec2};
+use crate::math::{self, cross, Real, Vec2};
 use crate::model::params::Params;
 
 /// Geometry of one leg's four-bar (lengths in m).
@@ -60,7 +60,7 @@ impl Linkage {
             l4: params.l4,
             l5: params.l5,
             pad_mount_angle: params.pad_mount_angle,
-            mount_sin_cos: params.pad_mount_angle.sin_cos(),
+            mount_sin_cos: math::sin_cos(params.pad_mount_angle),
         }
     }
 
@@ -72,7 +72,7 @@ impl Linkage {
     /// Kinematics at crank angle `theta2` (rad). Fails only if the loop cannot close, which a
     /// validated Grashof crank-rocker never does.
     pub fn eval(&self, theta2: Real) -> Result<LegKinematics, ModelError> {
-        let (s2, c2) = theta2.sin_cos();
+        let (s2, c2) = math::sin_cos(theta2);
         let a = Vec2::new(self.l2 * c2, self.l2 * s2);
         let da = Vec2::new(-a.y, a.x);
         let dda = -a;
@@ -116,7 +116,7 @@ impl Linkage {
         let ddu = (ddb - dda) / self.l3;
         let ddp = dda - ddu * self.l5;
         // φ = atan2(u) − mount; φ″ = u × u″.
-        let phi = u.y.atan2(u.x) - self.pad_mount_angle;
+        let phi = math::atan2(u.y, u.x) - self.pad_mount_angle;
         let ddphi = cross(u, ddu);
         Ok(LegKinematics { a, b, p, dp, ddp, phi, e, dphi, ddphi })
     }
@@ -224,7 +224,7 @@ mod tests {
             assert!(((k.b - leg.o4()).norm() - p.l4).abs() < 1e-12);
             assert!((k.a.norm() - p.l2).abs() < 1e-12);
             assert!(k.b.y > 0.0, "B stays above the ground line");
-            assert!((k.e - Vec2::new(k.phi.cos(), k.phi.sin())).norm() < 1e-14);
+            assert!((k.e - Vec2::new(math::cos(k.phi), math::sin(k.phi))).norm() < 1e-14);
         }
     }
 

@@ -7,7 +7,7 @@
 //! contact angle θ_ct = −(φ + c_θ θ_t) measured below the horizontal (the paper's
 //! θ_ct = π − θ_leg − θ_e with θ_leg = π + φ).
 
-use crate::math::{cross, dir, perp, Real, Vec2};
+use crate::math::{self, cross, dir, perp, Real, Vec2};
 use crate::model::params::Params;
 
 /// Constants of one PRBM pad, derived once from [`Params`].
@@ -125,14 +125,14 @@ impl Pad {
         let (ch, sh) = if s2 > 1e-12 {
             // e^{T/2} cosh s and e^{T/2} sinh(s)/s without overflow.
             let s = s2.sqrt();
-            let (ep, em) = ((half_t + s).exp(), (half_t - s).exp());
+            let (ep, em) = (math::exp(half_t + s), math::exp(half_t - s));
             (0.5 * (ep + em), 0.5 * (ep - em) / s)
         } else if s2 < -1e-12 {
             let w = (-s2).sqrt();
-            let e = half_t.exp();
-            (e * w.cos(), e * w.sin() / w)
+            let e = math::exp(half_t);
+            (e * math::cos(w), e * math::sin(w) / w)
         } else {
-            let e = half_t.exp();
+            let e = math::exp(half_t);
             (e * (1.0 + 0.5 * s2), e * (1.0 + s2 / 6.0))
         };
         // A − T/2 I = [[c/2, τ], [−k/τ, −c/2]].
@@ -161,7 +161,7 @@ impl Pad {
     /// Gravitational potential of the pad's effective mass relative to its pivot (J):
     /// γ m g r_c sin(φ + θ_t) (its derivative in θ_t is minus the weight moment).
     pub fn weight_potential(&self, phi: Real, theta_t: Real) -> Real {
-        self.weight_moment * (phi + theta_t).sin()
+        self.weight_moment * math::sin(phi + theta_t)
     }
 
     /// Contact angle θ_ct = −(φ + c_θ θ_t) (rad), the beam end's angle below horizontal
@@ -195,7 +195,7 @@ mod tests {
         assert!(pad.angular_accel(-0.2, 0.0, 0.0, Vec2::new(0.0, 1.0)) > 0.0);
         // Static balance: K_t θ = γ r_l cos(φ+θ) F for a vertical tip force.
         let theta = 0.1;
-        let f = pad.k_t * theta / (pad.gamma * pad.r_l * (-0.2f64 + theta).cos());
+        let f = pad.k_t * theta / (pad.gamma * pad.r_l * math::cos(-0.2f64 + theta));
         assert!(pad.angular_accel(-0.2, theta, 0.0, Vec2::new(0.0, f)).abs() < 1e-9);
     }
 

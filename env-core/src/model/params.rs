@@ -79,7 +79,8 @@ macro_rules! define_params {
 
 define_params! {
     // ---- body (Table I) ----
-    /// Robot mass m_r (kg) without the pads' effective mass (Table I: 0.1).
+    /// Robot mass m_r (kg) without the pads' effective mass (Table I: 0.1), in [0.01, 10]
+    /// (`ROBOT_MASS_RANGE`).
     robot_mass: Positive = 0.1;
     /// Body length (m) (Table I: 0.3).
     robot_length: Positive = 0.3;
@@ -285,6 +286,13 @@ define_params! {
     stick_rate: Positive = 200.0;
 }
 
+/// The robot masses `robot_mass` may take (kg): 0.01–10, around Table I's 0.1 kg. Below 10 g
+/// the body would weigh less than its own four pads (4 × 2.5 g at the defaults) — a 1e-30 kg
+/// body is no robot, only an input the equations accept; above 10 kg it is ten times the
+/// heaviest body the four default 6 V micro gearmotors hold up at stall (≈ 11 N at the cranks,
+/// docs/model.md §9.2), and the pads' contact and water laws are those of a 100 g robot.
+pub const ROBOT_MASS_RANGE: (Real, Real) = (0.01, 10.0);
+
 impl Params {
     /// Spring constant of the PRBM joint K_t = γ K_Θ EI / l0 (Eq. 3) (N m/rad).
     pub fn k_t(&self) -> Real {
@@ -332,15 +340,34 @@ impl Params {
         if self.shore_angle > std::f64::consts::FRAC_PI_2 {
             return Err(ModelError::param("shore_angle", self.shore_angle, "must be in (0, pi/2]"));
         }
-        // Grashof: shortest + longest <= sum of the other two, and the crank is the shortest.
-        let links = [self.l1, self.l2, self.l3, self.l4];
-        let s = links.iter().cloned().fold(Real::INFINITY, Real::min);
-        let l = links.iter().cloned().fold(0.0, Real::max);
-        if s + l > links.iter().sum::<Real>() - s - l || self.l2 > s {
+        let (lo, hi) = ROBOT_MASS_RANGE;
+        if !(lo..=hi).contains(&self.robot_mass) {
+            let why = format!("must be in [{lo}, {hi}] kg, the range of robots this model describes");
+            return Err(ModelError::param("robot_mass", self.robot_mass, &why));
+        }
+        // Grashof crank-rocker: the crank l2 is the shortest link, and shortest + longest <= the
+        // sum of the other two. With l2 the shortest, shortening the longest link always
+        // restores the second condition, so its error names the longest link.
+        let links = [("l1", self.l1), ("l2", self.l2), ("l3", self.l3), ("l4", self.l4)];
+        let s = links.iter().map(|l| l.1).fold(Real::INFINITY, Real::min);
+        if self.l2 > s {
             return Err(ModelError::param(
                 "l2",
                 self.l2,
-                "the linkage must be a Grashof crank-rocker with l2 the shortest link",
+                &format!("the crank l2 must be the shortest link of the four-bar (shortest: {s} m)"),
+            ));
+        }
+        let (longest, l) = links.iter().copied().fold(("", 0.0), |a, b| if b.1 > a.1 { b } else { a });
+        let others = links.iter().map(|l| l.1).sum::<Real>() - s - l;
+        if s + l > others {
+            return Err(ModelError::param(
+                longest,
+                l,
+                &format!(
+                    "the linkage must be a Grashof crank-rocker: shortest + longest = l2 + {longest} = {:.4} \
+                     m must not exceed the other two links' {others:.4} m",
+                    s + l
+                ),
             ));
         }
         Ok(())

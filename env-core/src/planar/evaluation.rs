@@ -10,7 +10,7 @@ use crate::dynamics::contact::{regularized_friction, FrictionMode};
 use crate::dynamics::integrator::OdeSystem;
 use crate::dynamics::leg_contact::{contact_points, point_force, point_stiffness, POINTS, TIP};
 use crate::dynamics::water::Cavity;
-use crate::math::{Real, Vec2};
+use crate::math::{self, Real, Vec2};
 use crate::model::linkage::LegKinematics;
 use crate::model::terrain::Surface;
 use std::cell::Cell;
@@ -147,12 +147,12 @@ impl Stepper<'_> {
                 let ddphi = w * w * k.ddphi;
                 let stub = (1.0 - pad.gamma) * pad.r_l;
                 let link = pad.gamma * pad.r_l;
-                let (s0, c0) = k.phi.sin_cos();
-                let (s1, c1) = (k.phi + theta).sin_cos();
+                let (s0, c0) = math::sin_cos(k.phi);
+                let (s1, c1) = math::sin_cos(k.phi + theta);
                 let acc_q = ddp.x + stub * (-ddphi * s0 - dphi * dphi * c0);
                 acc0[j][2] = ddp.x;
                 acc0[j][1] = acc_q;
-                acc0[j][TIP] = acc_q + link * (-ddphi * s1 - (dphi + dtheta).powi(2) * c1);
+                acc0[j][TIP] = acc_q + link * (-ddphi * s1 - math::powi(dphi + dtheta, 2) * c1);
                 c_tip[j] = -link * s1;
             }
             let f_tip = Vec2::new(tangential[j][TIP], normal[j][TIP]);

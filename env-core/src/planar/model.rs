@@ -24,6 +24,7 @@
 use super::evaluation::{Eval, Stepper};
 use super::recorder::{PlanarRun, Recorder};
 use super::stick_slip::{update_sticks, Stick};
+use crate::budget;
 use crate::dynamics::contact::FrictionMode;
 use crate::dynamics::integrator::rk4_step_with_k1;
 use crate::dynamics::leg_contact::POINTS;
@@ -34,6 +35,7 @@ use crate::model::linkage::Linkage;
 use crate::model::pad::Pad;
 use crate::model::params::Params;
 use crate::model::terrain::Terrain;
+use crate::spatial::MAX_SPEED;
 use std::cell::Cell;
 use std::f64::consts::{PI, TAU};
 
@@ -154,11 +156,17 @@ impl PlanarModel {
         }
     }
 
-    fn check(config: &PlanarConfig) -> Result<(), ModelError> {
+    /// Every option of `config` on its own (the frequency against this robot's cranks).
+    fn check_fields(&self, config: &PlanarConfig) -> Result<(), ModelError> {
         let c = config;
         let bad = |name: &str, v: Real, why: &str| Err(ModelError::option(name, v, why));
-        if !(c.running_freq_hz.is_finite() && c.running_freq_hz >= 0.0) {
-            return bad("running_freq_hz", c.running_freq_hz, "must be finite and >= 0");
+        // The cranks turn kinematically at the commanded frequency, which the crank drive
+        // supports up to `motor_max_freq_hz` (docs/model.md §9.2: also the kinematic cranks'
+        // speed limit); the paper's sweeps stay within 1-11 Hz.
+        let f_max = self.params.motor_max_freq_hz;
+        if !(c.running_freq_hz.is_finite() && (0.0..=f_max).contains(&c.running_freq_hz)) {
+            let why = format!("must be in [0, params.motor_max_freq_hz = {f_max}] Hz");
+            return bad("running_freq_hz", c.running_freq_hz, &why);
         }
         if !(c.duration_s.is_finite() && c.duration_s > 0.0) {
             return bad("duration_s", c.duration_s, "must be finite and > 0");
@@ -180,6 +188,13 @@ impl PlanarModel {
         if c.record_every == 0 {
             return bad("record_every", 0.0, "must be >= 1");
         }
+        Ok(())
+    }
+
+    fn check(&self, config: &PlanarConfig) -> Result<(), ModelError> {
+        self.check_fields(config)?;
+        let c = config;
+        let bad = |name: &str, v: Real, why: &str| Err(ModelError::option(name, v, why));
         let steps = c.duration_s / c.dt_s;
         if steps > 5.0e8 {
             return bad("duration_s", c.duration_s, "needs more than 5e8 steps at this dt_s");
@@ -202,7 +217,7 @@ impl PlanarModel {
     /// The state at t = 0: at rest, pads at `initial_theta_t`, the lowest contact point
     /// `initial_clearance_m` above the ground.
     pub fn initial_state(&self, config: &PlanarConfig) -> Result<[Real; STATE_LEN], ModelError> {
-        Self::check(config)?;
+        self.check_fields(config)?;
         let stepper = self.stepper(config);
         let mut lowest = Real::INFINITY;
         for j in 0..PAIRS {
@@ -252,7 +267,7 @@ impl PlanarModel {
         n_steps: usize,
         mut visit: impl FnMut(Real, &[Real; STATE_LEN], &Eval) -> bool,
     ) -> Result<[Real; STATE_LEN], ModelError> {
-        Self::check(config)?;
+        self.check(config)?;
         if let Some(i) = x0.iter().position(|v| !v.is_finite()) {
             return Err(ModelError::option("x0", x0[i], "initial state must be finite"));
         }
@@ -280,11 +295,29 @@ impl PlanarModel {
                     ["x", "y", "vx", "vy", "theta_t[0]", "dtheta_t[0]", "theta_t[1]", "dtheta_t[1]"];
                 return Err(ModelError::Diverged { t: t + dt, what: format!("non-finite {}", NAMES[i]) });
             }
+            // A finite but absurd state is a blow-up too, by the spatial robot's criterion
+            // (`crate::spatial::MAX_SPEED`: a 100 g robot never moves faster than 50 m/s; the
+            // planar body does not rotate, so its spin limit has nothing to bound).
+            if x[2] * x[2] + x[3] * x[3] > MAX_SPEED * MAX_SPEED {
+                let speed = (x[2] * x[2] + x[3] * x[3]).sqrt();
+                let what = format!("motion: speed {speed:.3e} m/s (limit {MAX_SPEED})");
+                return Err(ModelError::Diverged { t: t + dt, what });
+            }
         }
         if stepper.failed.get() {
             return Err(ModelError::Linkage("the loop failed to close during the run".into()));
         }
         Ok(x)
+    }
+
+    /// The memory (bytes) a run of `config` holds at its peak: every step's row of the
+    /// recorder (the summaries need them all) and every `record_every`-th step's row of the
+    /// trajectory, counted twice (the bindings copy it into NumPy arrays).
+    pub fn request_bytes(config: &PlanarConfig) -> Real {
+        let (dt, _) = Self::step_size(config);
+        let steps = (config.duration_s / dt).round().max(1.0);
+        let kept = (steps / config.record_every.max(1) as Real).floor() + 1.0;
+        (steps + 1.0) * Recorder::BYTES_PER_STEP as Real + 2.0 * kept * Recorder::BYTES_PER_SAMPLE as Real
     }
 
     /// Simulate from [`PlanarModel::initial_state`] for `config.duration_s`.
@@ -294,9 +327,21 @@ impl PlanarModel {
     }
 
     /// Simulate from the state `x0` at t = 0.
+    /// Refused before anything is allocated when the run would hold more than
+    /// [`budget::MAX_REQUEST_BYTES`] ([`PlanarModel::request_bytes`]).
     pub fn run_from(&self, config: &PlanarConfig, x0: [Real; STATE_LEN]) -> Result<PlanarRun, ModelError> {
+        self.check_fields(config)?;
         let (dt, spp) = Self::step_size(config);
-        let n_steps = (config.duration_s / dt).round().max(1.0) as usize;
+        let steps = (config.duration_s / dt).round().max(1.0);
+        budget::check("duration_s", config.duration_s, Self::request_bytes(config), || {
+            let kept = (steps / config.record_every as Real).floor() + 1.0;
+            format!(
+                "{} s at dt = {dt:.3e} s is {steps:.3e} steps, each recorded for the summaries, \
+                 and {kept:.3e} trajectory samples at record_every = {}",
+                config.duration_s, config.record_every
+            )
+        })?;
+        let n_steps = steps as usize;
         let mut rec = Recorder::with_capacity(n_steps + 1);
         self.integrate(config, x0, n_steps, |t, x, ev| rec.push(self, t, x, ev))?;
         let summary = rec.summary(config, dt, spp);

@@ -91,6 +91,20 @@ pub(super) struct Recorder {
 }
 
 impl Recorder {
+    /// Bytes the recorder holds per integration step (its eight columns).
+    pub(super) const BYTES_PER_STEP: usize = size_of::<Real>() * 3
+        + size_of::<[Real; STATE_LEN]>()
+        + size_of::<[Real; PAIRS]>() * 2
+        + size_of::<[Vec2; PAIRS]>()
+        + size_of::<[bool; PAIRS]>();
+
+    /// Bytes of one kept sample of a [`PlanarRun`] (its eleven columns and its index).
+    pub(super) const BYTES_PER_SAMPLE: usize = size_of::<Real>() * 3
+        + size_of::<[Real; STATE_LEN]>()
+        + size_of::<[Real; PAIRS]>() * 6
+        + size_of::<[bool; PAIRS]>()
+        + size_of::<usize>();
+
     pub(super) fn with_capacity(n: usize) -> Self {
         Self {
             t: Vec::with_capacity(n),
@@ -266,11 +280,12 @@ pub fn steady_state_index(sections: &[[Real; 6]]) -> Option<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math;
 
     #[test]
     fn steady_state_index_follows_the_two_percent_rule() {
         // Geometric convergence 0.5^i toward 1: below 2 % of the first deviation from i = 6.
-        let s: Vec<[Real; 6]> = (0..30).map(|i| [1.0 + 0.5f64.powi(i); 6]).collect();
+        let s: Vec<[Real; 6]> = (0..30).map(|i| [1.0 + math::powi(0.5, i); 6]).collect();
         assert_eq!(steady_state_index(&s), Some(6));
         // Alternating, never settling.
         let s: Vec<[Real; 6]> = (0..30).map(|i| [if i % 2 == 0 { 1.0 } else { -1.0 }; 6]).collect();

@@ -50,6 +50,13 @@ impl Stage<'_> {
             (Surface::Ground, Some((dist, out))) if vertical && dist < depth => {
                 (Vec3::new(out, 0.0, 0.0), dist)
             }
+            // Next to a beach the ground is the corner of its level top and the bed's plane: a
+            // point below both is as deep as its distance to the nearer one, so the depth is
+            // continuous across the shoreline (there the bed's distance, depth · cos, meets the
+            // water side's), however steep the beach.
+            (Surface::Ground, Some((dist, out))) if !vertical && dist * sin + depth * cos < depth => {
+                (Vec3::new(out * sin, 0.0, cos), dist * sin + depth * cos)
+            }
             (Surface::Ground, _) => (Vec3::z(), depth),
         };
         let v_n = v.dot(&normal);
@@ -65,6 +72,7 @@ impl Stage<'_> {
 mod tests {
     use super::*;
     use crate::dynamics::water::Cavity;
+    use crate::math;
     use crate::model::params::Params;
     use crate::model::terrain::Terrain;
     use crate::spatial::{SpatialModel, SpatialOptions, LEGS, PADS};
@@ -84,7 +92,7 @@ mod tests {
         let a = m.params().contact_a;
         // 2 mm into the bank, 20 mm below its top: pushed back out toward the water.
         let f = stage.ground_force(Vec3::new(0.998, 0.0, -0.02), Vec3::zeros(), a);
-        assert!((f.x - a * 0.002f64.powi(3)).abs() < 1e-9 && f.z == 0.0, "{f:?}");
+        assert!((f.x - a * math::powi(0.002, 3)).abs() < 1e-9 && f.z == 0.0, "{f:?}");
         // Over water there is no ground at all; far from the bank the top holds as before.
         assert_eq!(stage.ground_force(Vec3::new(1.01, 0.0, -0.02), Vec3::zeros(), a), Vec3::zeros());
         let top = stage.ground_force(Vec3::new(0.5, 0.0, -0.001), Vec3::zeros(), a);
@@ -94,7 +102,7 @@ mod tests {
     #[test]
     fn a_point_over_a_beach_meets_the_bed_along_its_normal() {
         let p = Params { shore_angle: 20f64.to_radians(), ..Params::default() };
-        let (sin, cos) = p.shore_angle.sin_cos();
+        let (sin, cos) = math::sin_cos(p.shore_angle);
         let m = SpatialModel::new(p, SpatialOptions::default()).unwrap();
         let terrain =
             Terrain::from_segments(&[(Surface::Ground, 1.0), (Surface::Water, 2.0), (Surface::Ground, 1.0)])
@@ -106,7 +114,7 @@ mod tests {
         // toward the shore.
         let bed = -0.1 * sin / cos;
         let f = stage.ground_force(Vec3::new(1.1, 0.0, bed - 0.002), Vec3::zeros(), a);
-        let f_n = a * (0.002 * cos).powi(3);
+        let f_n = a * math::powi(0.002 * cos, 3);
         assert!((f - Vec3::new(sin, 0.0, cos) * f_n).norm() < 1e-9 * f_n, "{f:?}");
         // Above the bed, the water alone; near the far shore the bed leans the other way.
         assert_eq!(stage.ground_force(Vec3::new(1.1, 0.0, bed + 0.001), Vec3::zeros(), a), Vec3::zeros());
@@ -118,5 +126,23 @@ mod tests {
         assert!(f.dot(&v) < 0.0 && (f.dot(&Vec3::new(sin, 0.0, cos)) - f_n).abs() < 1e-9);
         // Far out the water is deeper than any leg reaches: nothing below the surface.
         assert_eq!(stage.ground_force(Vec3::new(2.0, 0.0, -0.1), Vec3::zeros(), a), Vec3::zeros());
+    }
+
+    #[test]
+    fn the_force_is_continuous_across_the_shoreline_however_steep_the_beach() {
+        // A sunken foot crossing from the beach onto the ground: the depth it is pushed out of
+        // must not jump (it did from depth · cos to depth: at 87° twenty times the penetration).
+        for degrees in [10.0, 30.0, 45.0, 60.0, 87.0] {
+            let p = Params { shore_angle: f64::to_radians(degrees), ..Params::default() };
+            let m = SpatialModel::new(p, SpatialOptions::default()).unwrap();
+            let terrain = Terrain::from_segments(&[(Surface::Ground, 1.0), (Surface::Water, 2.0)]).unwrap();
+            let stage = still(&m, &terrain);
+            let a = m.params().contact_a;
+            let force = |x: Real| stage.ground_force(Vec3::new(x, 0.0, -0.003), Vec3::zeros(), a).norm();
+            // 3 mm deep, a nanometre either side of the shoreline.
+            let (ground, beach) = (force(1.0 - 1e-9), force(1.0 + 1e-9));
+            assert!(ground > 0.0 && beach > 0.0, "{degrees}°: {ground} {beach}");
+            assert!((ground - beach).abs() < 0.01 * ground, "{degrees}°: ground {ground} N, beach {beach} N");
+        }
     }
 }

@@ -10,7 +10,7 @@ use super::stage::{Eval, Frame, Stage, Wrench};
 use super::state::{idx, STATE_LEN};
 use crate::drive::motor::MotorState;
 use crate::dynamics::leg_contact::{point_stiffness, TIP};
-use crate::math::{cross, perp, rotate, Real, Vec2, Vec3};
+use crate::math::{self, cross, perp, rotate, Real, Vec2, Vec3};
 use crate::model::linkage::LegMotion;
 use crate::model::pad::PadPoints;
 use crate::model::terrain::Surface;
@@ -100,7 +100,7 @@ impl Stage<'_> {
         let dphi = -dpsi * k.dphi;
         // e(φ) and e(φ + θ_t) and their perpendiculars, one sin/cos per leg.
         let e0 = k.e;
-        let e1 = rotate(e0, theta.sin_cos());
+        let e1 = rotate(e0, math::sin_cos(theta));
         let (n0, n1) = (perp(e0), perp(e1));
         let pts = pad.points_dir(k.p, -k.dp * dpsi, e0, dphi, e1, dtheta);
         // ∂r/∂θ2 at fixed θ_t: the virtual displacements for the crank torque.

@@ -37,7 +37,7 @@ use crate::dynamics::integrator::lawson_rk4_step_with_k1;
 use crate::dynamics::leg_contact::contact_points;
 use crate::dynamics::water::{Cavity, Water};
 use crate::error::ModelError;
-use crate::math::{Real, Vec2, Vec3};
+use crate::math::{self, Real, Vec2, Vec3};
 use crate::model::linkage::{Linkage, LinkageTable};
 use crate::model::pad::Pad;
 use crate::model::params::Params;
@@ -165,7 +165,7 @@ impl SpatialModel {
             Vec3::new(c - hx, half_w, -p.h_com),
             Vec3::new(c - hx, -half_w, -p.h_com),
         ];
-        let tail_tip = Vec3::new(-p.l_com - p.l_t * p.phi_t.cos(), 0.0, -p.l_t * p.phi_t.sin());
+        let tail_tip = Vec3::new(-p.l_com - p.l_t * math::cos(p.phi_t), 0.0, -p.l_t * math::sin(p.phi_t));
         let mut corners = [Vec3::zeros(); 8];
         for (i, c) in corners.iter_mut().enumerate() {
             let x = if i & 1 == 0 { p.l7 } else { -p.l_com };
@@ -205,10 +205,10 @@ impl SpatialModel {
             inertia: Vec3::new(p.inertia_roll, p.inertia_pitch, p.inertia_yaw),
             tail_area: PI * p.r_t * p.r_t,
             tail_root: Vec3::new(-p.l_com, 0.0, 0.0),
-            tail_normal: Vec3::new(-p.tail_pad_tilt.sin(), 0.0, p.tail_pad_tilt.cos()),
-            mount_sc: p.pad_mount_angle.sin_cos(),
-            shore_sc: if p.shore_angle >= FRAC_PI_2 { (1.0, 0.0) } else { p.shore_angle.sin_cos() },
-            shore_slope: if p.shore_angle >= FRAC_PI_2 { Real::INFINITY } else { p.shore_angle.tan() },
+            tail_normal: Vec3::new(-math::sin(p.tail_pad_tilt), 0.0, math::cos(p.tail_pad_tilt)),
+            mount_sc: math::sin_cos(p.pad_mount_angle),
+            shore_sc: if p.shore_angle >= FRAC_PI_2 { (1.0, 0.0) } else { math::sin_cos(p.shore_angle) },
+            shore_slope: if p.shore_angle >= FRAC_PI_2 { Real::INFINITY } else { math::tan(p.shore_angle) },
             rod_len: p.l5 + p.l3,
             body_points,
             box_centre: Vec3::new(0.5 * (p.l7 - p.l_com), 0.0, 0.0),
@@ -440,7 +440,7 @@ mod tests {
         assert_eq!(m.hips()[0], Vec3::new(0.086625, 0.0625, -0.002));
         assert_eq!(m.hips()[3], Vec3::new(-0.086625, -0.0625, -0.002));
         let tail = m.tail_tip();
-        assert!((tail.x + 0.12 + 0.1 * 30f64.to_radians().cos()).abs() < 1e-12);
+        assert!((tail.x + 0.12 + 0.1 * math::cos(30f64.to_radians())).abs() < 1e-12);
         assert!((tail.z + 0.05).abs() < 1e-12);
     }
 }

@@ -6,7 +6,7 @@
 use super::forces::{ForceSink, ForceSite};
 use super::stage::{wetted_span, Eval, Frame, Stage, Wrench};
 use super::state::LEGS;
-use crate::math::{Real, Vec3};
+use crate::math::{self, Real, Vec3};
 use crate::model::terrain::Surface;
 
 impl Stage<'_> {
@@ -41,7 +41,7 @@ impl Stage<'_> {
                 let u_n = v_b.dot(&n_b);
                 let mut push = water.sample_push(depth, u_n, frame.row_z.dot(&v_b), m.tail_area, open);
                 if open && depth < 0.5 * par.r_t {
-                    push += water.slap_push(u_n) * (par.r_t / par.r_f).powi(2);
+                    push += water.slap_push(u_n) * math::powi(par.r_t / par.r_f, 2);
                 }
                 let v_t = v_b - n_b * u_n;
                 let faces = if open { 1.0 } else { 2.0 };
