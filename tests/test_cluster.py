@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import json
 import os
-import pickle
 import secrets
 import shutil
 import signal
@@ -31,7 +30,7 @@ import numpy as np
 import pytest
 from tiny_run import TINY_RUN
 
-from waterrunner import _core, stability
+from waterrunner import _core, _plain, stability
 from waterrunner.baselines import grid
 from waterrunner.cli import main
 from waterrunner.errors import InvalidParameterError
@@ -267,9 +266,9 @@ def test_an_interrupted_local_map_resumes_without_computing_a_cell_again(tmp_pat
     computed.clear()
     with pytest.raises(Stop):
         stability_map(*MAP_AXES, progress=stop_at_4, executor=ex, **MAP_KWARGS)
-    files = sorted(tmp_path.glob("stability-map-*/unit-*.pkl"))
+    files = sorted(tmp_path.glob("stability-map-*/unit-*.npz"))
     # the first chunk (cells 0, 1) was written; the second stopped at its last cell
-    assert [f.name for f in files] == ["unit-000000.pkl", "unit-000001.pkl"]
+    assert [f.name for f in files] == ["unit-000000.npz", "unit-000001.npz"]
     before = {f: f.stat().st_mtime_ns for f in files}
     computed.clear()
     again = stability_map(*MAP_AXES, executor=ex, **MAP_KWARGS)
@@ -292,9 +291,9 @@ def test_a_cached_grid_resumes_and_gives_the_same_numbers(tmp_path):
     ex = Executor(cache=tmp_path)
     first = grid(executor=ex, **kwargs)
     assert ex.last.computed == [0] and ex.last.cached == []  # the switching evaluation
-    folders = {len(list(d.glob("unit-*.pkl"))): d for d in tmp_path.glob("baselines-*")}
+    folders = {len(list(d.glob("unit-*.npz"))): d for d in tmp_path.glob("baselines-*")}
     assert sorted(folders) == [1, 12]  # 12 grid evaluations, then 1 switching
-    files = sorted(folders[12].glob("unit-*.pkl"))
+    files = sorted(folders[12].glob("unit-*.npz"))
     files[3].unlink()
     kept = {f: f.stat().st_mtime_ns for f in files if f != files[3]}
     second = grid(executor=ex, **kwargs)
@@ -330,6 +329,34 @@ def test_a_map_on_ray_is_bit_identical_to_the_local_map(cluster, capsys):
     assert "stability map: 8/8 cells, done in" in err  # the progress lines under Ray
 
 
+#: Imported by every Python process of a cluster: a chunk's or probe's worker (its runtime env
+#: sets RAYON_NUM_THREADS) writes to its stdout, with print and on fd 1, and leaves a mark.
+_NOISY_WORKERS = """
+import os
+if os.environ.get("RAYON_NUM_THREADS"):
+    print("noise from a Ray worker", flush=True)
+    os.write(1, b"noise from a Ray worker's fd 1\\n")
+    open(os.path.join({folder!r}, f"worker-{{os.getpid()}}"), "w").close()
+"""
+
+
+def test_json_on_ray_is_valid_whatever_the_workers_print(tmp_path):
+    (tmp_path / "sitecustomize.py").write_text(_NOISY_WORKERS.format(folder=str(tmp_path)))
+    argv = ["stability-map", "--ei", "1.22e-3", "--kd", "0.003", "--freq", "6,7"]
+    argv += ["--periods", "4", "--param", "joint_contact=0", "--json"]
+    with _ray_cluster(1, pythonpath=str(tmp_path)) as address:
+        done = subprocess.run(
+            [sys.executable, "-m", "waterrunner", *argv, "--ray", address],
+            capture_output=True,
+            text=True,
+            timeout=180,
+        )
+    assert done.returncode == 0, done.stderr
+    assert len(json.loads(done.stdout)["cells"]) == 2
+    assert "noise" not in done.stdout
+    assert list(tmp_path.glob("worker-*"))  # the workers did write to their stdout
+
+
 def test_a_grid_on_ray_is_bit_identical_to_the_local_grid(cluster, capsys):
     local = grid(**GRID_KWARGS)
     ex = Executor("ray", address=cluster)
@@ -361,7 +388,7 @@ def test_an_interrupted_ray_map_resumes_without_computing_a_cell_again(cluster, 
 
     with pytest.raises(Stop):
         stability_map(*MAP_AXES, progress=stop, executor=ex, **MAP_KWARGS)
-    files = sorted(tmp_path.glob("stability-map-*/unit-*.pkl"))
+    files = sorted(tmp_path.glob("stability-map-*/unit-*.npz"))
     written = [int(f.stem.split("-")[1]) for f in files]
     assert 1 <= len(written) < 8
     before = {f: f.stat().st_mtime_ns for f in files}
@@ -370,9 +397,9 @@ def test_an_interrupted_ray_map_resumes_without_computing_a_cell_again(cluster, 
     assert ex.last.computed == [i for i in range(8) if i not in written]
     assert {f: f.stat().st_mtime_ns for f in files} == before
     _same_map(again, local)
-    with (tmp_path / files[0].parent.name / files[0].name).open("rb") as fh:
-        unit, cell = pickle.load(fh)
-    assert unit == written[0] and cell["classification"] in stability.CLASSIFICATIONS
+    entry = _plain.loads(files[0].read_bytes())
+    assert entry["unit"] == str(written[0])
+    assert entry["result"]["classification"] in stability.CLASSIFICATIONS
 
 
 def test_an_unreachable_address_is_a_clear_error_within_a_bounded_time(capsys):

@@ -19,40 +19,55 @@ numbers.
   dies is retried ``max_retries`` times (Ray's task retries). Connecting is bounded: the
   address must accept a TCP connection within ``connect_timeout_s``, Ray's version check
   becomes a :class:`ClusterError` saying which versions differ, and every node must run a task
-  that imports ``waterrunner`` (of this version) within :data:`PROBE_TIMEOUT_S`.
+  that imports ``waterrunner`` (of this version) within :data:`PROBE_TIMEOUT_S`. What the
+  workers print stays in the cluster's log files (``log_to_driver`` off), so that the
+  driver's stdout is its own (a ``--json`` command also sends whatever Ray writes there to
+  stderr: :func:`waterrunner.cli._args.json_output`).
 - ``cache``: one file per finished unit under ``cache/NAME-KEY/``, KEY a hash of the sweep's
-  name, context and units, the package version, the native core's build and the compute
-  function's source file. Units found there are not computed again; the driver writes each
-  file (atomically) as its chunk comes back, so an interrupted sweep loses only its running
-  chunks. The files are pickles: use a cache folder of your own only.
+  name, context and units, the package version, the bytes of the native core's module file,
+  of every ``.py`` file of the ``waterrunner`` package (this process's: a node of a cluster
+  is checked for the version only) and of the compute function's source file, so that a
+  rebuilt or edited checkout computes everything again. Units found there are not computed
+  again; the driver writes each file (atomically) as its chunk comes back, so an interrupted
+  sweep loses only its running chunks. The files hold plain data, never pickles:
+  ``unit-000042.npz`` is an ``.npz`` archive of JSON and numpy arrays
+  (:mod:`waterrunner._plain`, read with ``allow_pickle=False``) that the sweep's
+  :class:`Codec` turns its result into and back, bit for bit. Reading one cannot run code: a
+  file that does not parse, or holds data of another shape or unit, is taken for a missing
+  unit (computed again) with a :class:`CacheWarning`.
 
 :attr:`Executor.last` says what the last :meth:`~Executor.run` computed and what it read back.
 """
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import inspect
 import json
 import logging
 import math
 import os
-import pickle
 import socket
 import sys
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from waterrunner import _plain
 from waterrunner.errors import InvalidParameterError, WaterrunnerError
 
 __all__ = [
     "ADDRESS_ENV",
     "BACKENDS",
     "CHUNKS_PER_SLOT",
+    "PLAIN",
     "PROBE_TIMEOUT_S",
+    "CacheWarning",
     "ClusterError",
+    "Codec",
     "Executor",
     "RunStats",
     "Tick",
@@ -89,6 +104,31 @@ class ClusterError(WaterrunnerError, RuntimeError):
     what to do."""
 
 
+class CacheWarning(RuntimeWarning):
+    """A cache file cannot be used (its unit is computed again), or a result cannot be
+    cached."""
+
+
+def _same(value: Any) -> Any:
+    return value
+
+
+@dataclass(frozen=True)
+class Codec:
+    """How a sweep's results are kept in its cache: ``encode(result)`` gives plain data (see
+    :mod:`waterrunner._plain`: numbers, strings, bytes, lists, tuples, dicts, numpy arrays
+    and scalars), ``decode(plain)`` the result back, equal to the one encoded, and raises
+    (``ValueError``, ``TypeError``, ``KeyError``, ...) on data of another shape, which the
+    cache then takes for a missing unit. Both run on the driver only."""
+
+    encode: Callable[[Any], Any] = _same
+    decode: Callable[[Any], Any] = _same
+
+
+#: The codec of results that are plain data themselves (kept as they are).
+PLAIN = Codec()
+
+
 @dataclass
 class RunStats:
     """What one :meth:`Executor.run` did."""
@@ -116,47 +156,120 @@ def _file_digest(path: str | None) -> str:
         return ""
 
 
+def _sources_digest(root: Path) -> str:
+    """A hash of the ``.py`` files under ``root``: their relative paths, sorted, and bytes."""
+    digest = hashlib.sha256()
+    files = sorted((p.relative_to(root).as_posix(), p) for p in root.rglob("*.py"))
+    for rel, path in files:
+        try:
+            data = path.read_bytes()
+        except OSError as err:  # e.g. an editor's dangling lock link: its name counts
+            data = f"unreadable: {err.strerror}".encode()
+        name = rel.encode("utf-8", "surrogateescape")
+        digest.update(b"%d:%s:%d:" % (len(name), name, len(data)))
+        digest.update(data)
+    return digest.hexdigest()
+
+
+@functools.cache
+def _package_digest() -> str:
+    """:func:`_sources_digest` of the ``waterrunner`` package (once per process)."""
+    return _sources_digest(Path(__file__).resolve().parent)
+
+
+@functools.cache
+def _core_digest() -> str:
+    """A hash of the native core's module file (once per process)."""
+    from waterrunner import _core
+
+    return _file_digest(getattr(_core, "__file__", None))
+
+
+#: The version of the cache files' layout (part of the key).
+_CACHE_FORMAT = 2
+
+
 def sweep_key(name: str, context: Any, units: Sequence[Any], compute: Compute) -> str:
     """The cache key of a sweep: a hash of its name, context and units, the package version,
-    the native core's build and ``compute``'s source file."""
+    the native core's module file, the package's ``.py`` files and ``compute``'s source
+    file."""
     from waterrunner import _core
 
     payload = {
         "name": name,
         "context": context,
         "units": list(units),
+        "format": _CACHE_FORMAT,
         "version": _core.__version__,
-        "core": _file_digest(getattr(_core, "__file__", None)),
+        "core": _core_digest(),
+        "package": _package_digest(),
         "code": _file_digest(inspect.getsourcefile(compute)),
     }
     text = json.dumps(payload, sort_keys=True, default=repr)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:20]
 
 
-class _Cache:
-    """One pickle per finished unit, ``unit-000042.pkl`` holding ``(unit, result)``."""
+def _unit_text(unit: Any) -> str:
+    """What a cache file records of its unit (checked when it is read)."""
+    return json.dumps(unit, sort_keys=True, default=repr)
 
-    def __init__(self, folder: Path) -> None:
+
+class _Cache:
+    """One file per finished unit, ``unit-000042.npz``: plain data (:mod:`waterrunner._plain`)
+    ``{"unit": the unit's text, "result": codec.encode(result)}``."""
+
+    def __init__(self, folder: Path, codec: Codec) -> None:
         self.folder = folder
+        self.codec = codec
         folder.mkdir(parents=True, exist_ok=True)
 
     def path(self, index: int) -> Path:
-        return self.folder / f"unit-{index:06d}.pkl"
+        return self.folder / f"unit-{index:06d}.npz"
 
     def load(self, index: int, unit: Any) -> tuple[bool, Any]:
-        """(found, result); a missing, unreadable or foreign file is not found."""
+        """(found, result); a missing file is not found, and nor (with a warning) is one that
+        does not parse, is of another unit or whose result the codec does not take."""
+        path = self.path(index)
         try:
-            with self.path(index).open("rb") as fh:
-                stored, result = pickle.load(fh)
-        except (OSError, EOFError, pickle.UnpicklingError, ValueError, TypeError):
+            data = path.read_bytes()
+        except FileNotFoundError:
             return False, None
-        return (True, result) if stored == unit else (False, None)
+        except OSError as err:
+            self._warn(path, f"unreadable: {err.strerror or err}")
+            return False, None
+        try:
+            entry = _plain.loads(data)
+            if type(entry) is not dict or sorted(entry) != ["result", "unit"]:
+                raise _plain.PlainDataError("not a cache entry")
+            if entry["unit"] != _unit_text(unit):
+                raise _plain.PlainDataError(f"of another unit, {entry['unit']!r}")
+            return True, self.codec.decode(entry["result"])
+        except Exception as err:  # whatever the file holds, it is only not found
+            self._warn(path, f"{type(err).__name__}: {err}")
+            return False, None
+
+    @staticmethod
+    def _warn(path: Path, why: str) -> None:
+        warnings.warn(
+            f"the cache file {path} cannot be used ({why}); its unit is computed again",
+            CacheWarning,
+            stacklevel=4,
+        )
 
     def store(self, index: int, unit: Any, result: Any) -> None:
+        try:
+            data = _plain.dumps({"unit": _unit_text(unit), "result": self.codec.encode(result)})
+        except _plain.PlainDataError as err:
+            warnings.warn(
+                f"a result of {self.folder.name} is not cached, not being plain data ({err}): "
+                "give Executor.run a codec",
+                CacheWarning,
+                stacklevel=4,
+            )
+            return
         final = self.path(index)
         tmp = final.with_name(f".{final.name}.{os.getpid()}.tmp")
-        with tmp.open("wb") as fh:
-            pickle.dump((unit, result), fh, protocol=5)
+        tmp.write_bytes(data)
         os.replace(tmp, final)
 
 
@@ -411,6 +524,7 @@ class Executor:
         grain: int = 1,
         threads: int | None = None,
         report: Report | None = None,
+        codec: Codec | None = None,
     ) -> list[Any]:
         """``compute``'s result for every unit of ``units``, in order.
 
@@ -424,7 +538,11 @@ class Executor:
             threads: Local: the threads passed to ``compute`` (Ray passes ``cpus_per_task``).
             report: Called with the weight done so far (first with what the cache held), and
                 then as units finish; never twice with the same weight.
+            codec: With a cache: how a result is kept there as plain data (:class:`Codec`);
+                None: :data:`PLAIN` (results that are plain data themselves).
         """
+        if codec is not None and not isinstance(codec, Codec):
+            raise InvalidParameterError(f"codec must be a Codec, got {codec!r}", "codec")
         n = len(units)
         w = [1] * n if weights is None else [int(x) for x in weights]
         results: list[Any] = [None] * n
@@ -433,7 +551,7 @@ class Executor:
         cache = None
         if self.cache is not None:
             key = sweep_key(name, context, units, compute)
-            cache = _Cache(self.cache / f"{name}-{key}")
+            cache = _Cache(self.cache / f"{name}-{key}", PLAIN if codec is None else codec)
             for i, unit in enumerate(units):
                 found, value = cache.load(i, unit)
                 if found:

@@ -45,7 +45,7 @@ from waterrunner._progress import ProgressFn, progress_fn
 from waterrunner._validate import number as _number
 from waterrunner._validate import real as _real
 from waterrunner.errors import InvalidParameterError
-from waterrunner.execution import Executor, Tick
+from waterrunner.execution import Codec, Executor, Tick
 from waterrunner.planar import FRICTION_MODES, PlanarResult
 
 __all__ = [
@@ -551,6 +551,7 @@ def stability_map(
         "options": options,
     }
     shape = (len(eis), len(kds), len(freqs))
+    _core.stability_map_check(*shape)  # a map too large to hold, refused before any cell
     total = math.prod(shape)
     if executor is not None and not isinstance(executor, Executor):
         raise InvalidParameterError(f"executor must be an Executor, got {executor!r}", "executor")
@@ -562,6 +563,7 @@ def stability_map(
         name="stability-map",
         grain=_LOCAL_CHUNK_CELLS,
         report=None if report is None else (lambda done, _unit: report(done, total, label)),
+        codec=_CELL_CODEC,
     )
     width = max((len(c["multipliers"]) for c in cells), default=0)
     lam = np.full((total, width), complex(np.nan, np.nan))
@@ -599,6 +601,27 @@ _CELL_KEYS = (
     "perturbed_settling_time",
     "tail_period",
 )
+
+
+def _cell_from_plain(plain: Any) -> dict[str, Any]:
+    """A cell of :func:`_map_cells` read back from the sweep cache (plain data, kept as it
+    is); ValueError for anything else."""
+    if type(plain) is not dict or sorted(plain) != sorted((*_CELL_KEYS, "multipliers")):
+        raise ValueError("not a stability map cell")
+    lam = plain["multipliers"]
+    if not (isinstance(lam, np.ndarray) and lam.dtype == np.complex128 and lam.ndim == 1):
+        raise ValueError("a cell's multipliers are not a complex128 vector")
+    if plain["classification"] not in CLASSIFICATIONS:
+        raise ValueError(f"unknown classification {plain['classification']!r}")
+    for key in _CELL_KEYS[1:]:
+        kind = "i" if key == "tail_period" else "f"
+        if not (isinstance(plain[key], np.generic) and plain[key].dtype.kind == kind):
+            raise ValueError(f"a cell's {key} is not a numpy scalar of dtype kind {kind!r}")
+    return plain
+
+
+#: How the sweep cache keeps a map cell (:class:`~waterrunner.execution.Codec`).
+_CELL_CODEC = Codec(decode=_cell_from_plain)
 
 
 def _boxes(a: int, b: int, nk: int, nf: int) -> list[tuple[int, int, int, int, int, int]]:
