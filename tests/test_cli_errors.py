@@ -8,6 +8,7 @@ its flags (:func:`waterrunner.cli._args.flag_for`) and prints ``argument --flag:
 from __future__ import annotations
 
 import doctest
+import time
 
 import pytest
 
@@ -142,6 +143,51 @@ def test_real_commands_name_the_flag_from_the_error_name(
     code, _, err = run_cli(capsys, *argv)
     assert code == 2
     assert f": error: argument {flag}: " in last_line(err), err
+
+
+#: Requests that used to abort (tens of GB allocated at once), hang or return garbage: the
+#: command line, the flag its error must name and what the message must show.
+ABSURD_COMMANDS = [
+    (("simulate", "--ei", "1e-3", "--freq", "3", "--duration", "8e4"), "--duration", "80000"),
+    (
+        ("simulate", "--ei", "1e-3", "--freq", "3", "--duration", "8e4", "--record-every", "1000"),
+        "--duration",
+        "80000",
+    ),
+    (
+        ("stability", "--ei", "1e-3", "--freq", "3", "--periods", "500000000"),
+        "--periods",
+        "500000000",
+    ),
+    (
+        ("stability-map", "--ei", "1e-4:1e-2:1e-6", "--kd", "1e-3:2e-2:2e-6", "--quiet"),
+        "--ei",
+        "9901 values",
+    ),
+    (("stability", "--policy", "trot@9", "--duration", "1e9"), "--duration", "20000000000"),
+    (("simulate", "--ei", "1e-3", "--freq", "1e6"), "--freq", "1000000"),
+    (("simulate", "--ei", "1e-3", "--freq", "3", "--param", "robot_mass=1e-30"), "--param", "mass"),
+    (("simulate", "--ei", "1e-3", "--freq", "3", "--param", "l1=0.5"), "--param", "`l1` = 0.5"),
+]
+
+
+@pytest.mark.parametrize(("argv", "flag", "shown"), ABSURD_COMMANDS)
+def test_absurd_requests_name_their_flag_at_once(capsys, argv, flag, shown):
+    start = time.perf_counter()
+    code, out, err = run_cli(capsys, *argv)
+    assert time.perf_counter() - start < 1.0, "refused before anything was allocated or run"
+    assert code == 2 and out == ""
+    line = last_line(err)
+    assert f": error: argument {flag}: " in line and shown in line, err
+    if flag in ("--duration", "--periods", "--ei"):
+        assert "GB of memory" in line or "TB of memory" in line, line
+
+
+def test_a_planar_blow_up_is_reported_as_diverged(capsys):
+    argv = ("simulate", "--ei", "1e-3", "--freq", "3", "--param", "contact_a=1e30")
+    code, out, err = run_cli(capsys, *argv, "--duration", "0.5")
+    assert code == 1 and out == ""
+    assert "error: simulation diverged" in last_line(err) and "limit 50" in last_line(err), err
 
 
 @pytest.mark.parametrize(

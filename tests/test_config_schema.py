@@ -123,7 +123,7 @@ def _config_with(key: str, value: float) -> dict:
 def test_a_value_over_its_bound_is_refused_naming_the_field_and_the_bound(key):
     text = _bounded_rows()[key]
     bound = _bound_value(text)
-    extra = {"dt": 1e-3} if key == "control_dt" else {}  # 1 s: a whole number of physics steps
+    extra = {"dt": 5e-4} if key == "control_dt" else {}  # 1 s: a whole number of physics steps
     WaterRunnerEnv(**_config_with(key, bound), **extra)  # the bound itself is fine
     for over in (bound * (1 + 1e-9), bound * 1e6):
         with pytest.raises(InvalidParameterError) as err:

@@ -5,13 +5,22 @@ every observation finite."""
 
 from __future__ import annotations
 
+import time
+
 import gymnasium as gym
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from waterrunner import InvalidParameterError, WaterrunnerError, _core
+from waterrunner import (
+    InvalidParameterError,
+    SimulationDivergedError,
+    WaterrunnerError,
+    _core,
+    planar,
+    stability,
+)
 from waterrunner.envs import WaterRunnerEnv, WaterRunnerVectorEnv
 
 FAST = {"control_dt": 0.01}
@@ -136,6 +145,10 @@ BAD_KWARGS = [
     ({"reset_clearance": 1e6}, "reset_clearance"),
     ({"control_dt": 2.0, "dt": 1e-3}, "control_dt"),
     ({"dt": 5e-3, "control_dt": 0.05}, "dt"),
+    # Above the largest step the convergence study shows converged (6.25e-4 s).
+    ({"dt": 2e-3}, "dt"),
+    ({"dt": 2e-3, "control_dt": 1.0}, "dt"),
+    ({"dt": 6.26e-4, "control_dt": 0.05008}, "dt"),
     ({"reward": {"success": 1e7}}, "reward.success"),
     ({"reset_noise": {"crank_phase": 4.0}}, "reset_noise.crank_phase"),
     ({"reset_noise": {"velocity": 10.0}}, "reset_noise.velocity"),
@@ -165,6 +178,52 @@ def test_bad_kwargs_raise_naming_the_kwarg(kwargs, name):
 def test_bad_vector_kwargs_raise_naming_the_kwarg(kwargs, name):
     with pytest.raises(InvalidParameterError, match=name):
         WaterRunnerVectorEnv(**{"num_envs": 2, **kwargs})
+
+
+#: Inputs that aborted the process (an allocation of tens of GB), ran for minutes or returned
+#: garbage; each now raises at once, naming the argument (``err.name``) and the value.
+ABSURD = [
+    (lambda: gym.make_vec("WaterRunner-v0", num_envs=10**7), "num_envs", "10000000 needs"),
+    (lambda: WaterRunnerVectorEnv(2, num_threads=10**6), "num_threads", "1000000"),
+    (lambda: gym.make_vec("WaterRunner-v0", num_envs=2, num_threads=10**6), "num_threads", "1024"),
+    (lambda: planar.simulate(ei=1e-3, freq_hz=3, duration=8e4), "duration", "80000 needs"),
+    (
+        lambda: planar.simulate(ei=1e-3, freq_hz=3, duration=8e4, record_every=1000),
+        "duration",
+        "80000 needs",
+    ),
+    (
+        lambda: stability.floquet(1e-3, 3.0, 0.003, transient_periods=500_000_000),
+        "transient_periods",
+        "500000000 needs",
+    ),
+    (lambda: stability.stability_map([1e-3] * 10**4, [3e-3] * 10**4), "ei", "10000 values"),
+    (lambda: planar.simulate(ei=1e-3, freq_hz=1e6), "freq_hz", "1000000"),
+    (lambda: planar.simulate(ei=1e-3, freq_hz=3, robot_mass=1e-30), "robot_mass", "[0.01, 10]"),
+    (lambda: planar.simulate(ei=1e-3, freq_hz=3, l1=0.5), "l1", "`l1` = 0.5"),
+    (lambda: gym.make("WaterRunner-v0", dt=2e-3, control_dt=1.0), "dt", "`dt` = 0.002"),
+]
+
+
+@pytest.mark.parametrize(("call", "name", "shown"), ABSURD)
+def test_absurd_inputs_raise_at_once_naming_the_argument_and_value(call, name, shown):
+    start = time.perf_counter()
+    with pytest.raises(InvalidParameterError) as caught:
+        call()
+    assert time.perf_counter() - start < 1.0, "refused before anything was allocated or run"
+    assert caught.value.name == name, caught.value
+    message = str(caught.value)
+    assert name in message and shown in message, message
+    if "needs" in shown:
+        assert "GB of memory" in message and "the limit is 2.15 GB (2 GiB)" in message, message
+
+
+def test_a_planar_blow_up_raises_simulation_diverged():
+    """A contact law 1e21 times too stiff: the absurd speed is a divergence (the spatial env's
+    criterion, 50 m/s), not a run that ends 4e14 m away."""
+    with pytest.raises(SimulationDivergedError, match="limit 50") as caught:
+        planar.simulate(ei=1e-3, freq_hz=3, contact_a=1e30, duration=0.5)
+    assert isinstance(caught.value, WaterrunnerError) and "speed" in str(caught.value)
 
 
 def test_render_mode_must_be_none_or_rgb_array():

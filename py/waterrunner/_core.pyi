@@ -16,6 +16,11 @@ __all__ = [
     "FREQ_MIN_HZ",
     "INFO_KEYS",
     "LOOKAHEAD_CLIP_M",
+    "MAX_CONTROL_DT",
+    "MAX_DT",
+    "MAX_REQUEST_BYTES",
+    "MAX_THREADS",
+    "MlpPolicy",
     "OBS_DIM",
     "OBS_INDEX",
     "OBS_NAMES",
@@ -40,6 +45,7 @@ __all__ = [
     "planar_simulate",
     "projected_length_ratio",
     "stability_map",
+    "stability_map_check",
 ]
 
 __version__: str
@@ -52,6 +58,10 @@ ACTION_NAMES: tuple[str, ...]
 FREQ_MIN_HZ: float
 FREQ_MAX_HZ: float
 LOOKAHEAD_CLIP_M: float
+MAX_DT: float
+MAX_CONTROL_DT: float
+MAX_THREADS: int
+MAX_REQUEST_BYTES: int
 RANDOMIZATION_FIELDS: tuple[str, ...]
 CONFIG_KEYS: tuple[str, ...]
 INFO_KEYS: tuple[str, ...]
@@ -150,6 +160,7 @@ def stability_map(
     options: dict[str, float],
     progress: Callable[[int, int], object] | None = None,
 ) -> dict[str, Any]: ...
+def stability_map_check(ei: int, k_d: int, freq_hz: int) -> None: ...
 def planar_paper_state(
     params: dict[str, float],
     freq_hz: float,
@@ -199,3 +210,26 @@ class Batch:
     def track(self, index: int) -> list[tuple[str, float, float]]: ...
     def __copy__(self) -> Batch: ...
     def __deepcopy__(self, memo: Any) -> Batch: ...
+
+@final
+class MlpPolicy:
+    """A learned policy's deterministic float64 forward pass (env-core's ``MlpPolicy``)."""
+
+    def __new__(
+        cls,
+        weights: list[npt.NDArray[np.float64]],
+        biases: list[npt.NDArray[np.float64]],
+        activation: str,
+        squash: bool,
+        action_low: list[float],
+        action_high: list[float],
+        obs_mean: list[float] | None = None,
+        obs_var: list[float] | None = None,
+        epsilon: float = 1e-8,
+        clip_obs: float = 10.0,
+    ) -> MlpPolicy: ...
+    @property
+    def obs_dim(self) -> int: ...
+    @property
+    def action_dim(self) -> int: ...
+    def act(self, obs: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...

@@ -333,7 +333,12 @@ def gait_floquet(
     def single(obs: np.ndarray) -> np.ndarray:
         return np.asarray(act(obs[None, :]), dtype=np.float32)[0]
 
-    raw = _core.floquet_gait(config, int(seed), single, steps, settle_s, dt)
+    try:
+        raw = _core.floquet_gait(config, int(seed), single, steps, settle_s, dt)
+    except InvalidParameterError as err:
+        if err.name == "control_steps":  # the core counts the run in control steps
+            raise InvalidParameterError(str(err), "duration_s") from None
+        raise
     closed = raw["closed_loop"]
     mass = robot_mass(_core.default_params() | dict(config.get("params") or {}))
     distance = float(closed["distance"])

@@ -166,7 +166,8 @@ def simulate(
 
     Args:
         ei: Flexural rigidity of the footpad EI (N m²).
-        freq_hz: Crank (running) frequency (Hz); 0 holds the cranks still.
+        freq_hz: Crank (running) frequency (Hz), at most the ``motor_max_freq_hz`` parameter
+            (15); 0 holds the cranks still.
         k_d: PRBM joint damping K_d (N m s/rad); None: the core's default (Table I, 0.003).
         duration: Simulated time (s).
         friction: ``"regularized"`` (smooth Coulomb, default) or ``"paper"`` (stick/slip).
@@ -182,8 +183,10 @@ def simulate(
         A :class:`PlanarResult`.
 
     Raises:
-        InvalidParameterError: (a ``ValueError``) naming the bad argument or parameter.
-        SimulationDivergedError: if the state became non-finite.
+        InvalidParameterError: (a ``ValueError``) naming the bad argument or parameter, also
+            for a run too long to hold in memory (``duration``: 2 GiB a request).
+        SimulationDivergedError: if the state became non-finite or absurd (faster than 50 m/s,
+            the env's criterion).
     """
     # Types here; every range (and the parameter names) once, in the core.
     freq_hz = _real("freq_hz", freq_hz)

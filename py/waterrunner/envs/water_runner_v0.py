@@ -203,7 +203,7 @@ class WaterRunnerEnv(gymnasium.Env[np.ndarray, np.ndarray], EzPickle):
     | `terrain`         | **str \| list**      | `{default:terrain}`       | `"ground"`, `"water"`, `"mixed"` (ground, water, ground with lengths drawn per episode) or a fixed list of `(kind, length_m)` segments from x = 0 |
     | `mixed_track`     | **dict**             | `{default:mixed_track}`   | segment length ranges (m) of `"mixed"` |
     | `control_dt`      | **float**            | `{default:control_dt}`    | control step (s): one action is held this long; a whole multiple of `dt`; at most 1 s (a stride of the slowest gait) |
-    | `dt`              | **float**            | `{default:dt}`            | physics step (s); at most 2e-3 s (longer steps lose the pads' stiff ground contact) |
+    | `dt`              | **float**            | `{default:dt}`            | physics step (s); at most 6.25e-4 s, the largest step the convergence study shows converged (README) |
     | `initial_freq_hz` | **float**            | `{default:initial_freq_hz}` | frequency of the trot commanded at reset (Hz); the cranks' speed on a running start; at most `params["motor_max_freq_hz"]` |
     | `start_speed`     | **float**            | `{default:start_speed}`   | forward speed of a running start on water (m/s); at most 5 (about the fastest the feet move relative to the body) |
     | `reset_clearance` | **float**            | `{default:reset_clearance}` | height of the lowest point above the surface at reset (m); at most 0.5 (with `reset_noise["height"]` a drop of at most 1 m) |
