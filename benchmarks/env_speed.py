@@ -2,7 +2,7 @@
 (the binding's overhead), stable-baselines3 PPO end to end, and — when ``mujoco`` is
 installed (the ``mujoco`` extra) — Gymnasium's Ant-v5 and raw MuJoCo Ant in the same run.
 
-    .venv/bin/python benchmarks/env_speed.py [--quick] [--json]
+    .venv/bin/python benchmarks/env_speed.py [--quick] [--json] [--compare-core OTHER.so]
 
 The binding overhead is measured on water with a steady 11 Hz trot (the gait that runs there, so
 every step does its full physics); the simulation rate on water, on ground (a 7 Hz trot from
@@ -12,6 +12,10 @@ through the Python vector env (fresh arrays, infos, autoreset, its own 400-step 
 Each pair is measured interleaved, ``--repeat`` times, and the best time of each is kept.
 Simulated seconds per wall second per core compare the simulators: ours is run on one thread
 for that; Ant-v5 and ``mujoco.mj_step`` are single-threaded.
+
+``--compare-core`` loads another build of the native module (e.g. an older commit's
+``target/release/lib_core.so``) beside this one and measures both simulation rates interleaved,
+track by track: what a change of the core costs, on the same machine in the same run.
 """
 
 from __future__ import annotations
@@ -49,10 +53,26 @@ TRACKS = {
 }
 
 
-def raw_batch(n: int, steps: int, threads: int | None, track: str = "water") -> float:
+def load_core(path: str) -> Any:
+    """Another build of the native module, loaded beside ``waterrunner._core``."""
+    import importlib.machinery
+    import importlib.util
+
+    loader = importlib.machinery.ExtensionFileLoader("_core", path)  # its PyInit__core
+    spec = importlib.util.spec_from_file_location("_core", path, loader=loader)
+    if spec is None:
+        raise SystemExit(f"--compare-core: cannot load {path!r}")
+    module = importlib.util.module_from_spec(spec)
+    loader.exec_module(module)
+    return module
+
+
+def raw_batch(
+    n: int, steps: int, threads: int | None, track: str = "water", core: Any = _core
+) -> float:
     """Seconds for ``steps`` control steps of a raw batch of ``n`` robots on ``track``."""
     config, action = TRACKS[track]
-    batch = _core.Batch(n, config, threads)
+    batch = core.Batch(n, config, threads)
     batch.reset(np.empty((n, _core.OBS_DIM), np.float32), seeds=list(range(n)))
     return batch.bench(np.tile(action, (n, 1)), steps)
 
@@ -124,9 +144,9 @@ def ppo_fps(num_envs: int, timesteps: int) -> dict[str, Any] | None:
     return out
 
 
-def sim_rate_ours(n: int, steps: int, track: str = "water") -> float:
+def sim_rate_ours(n: int, steps: int, track: str = "water", core: Any = _core) -> float:
     """Simulated s per wall s per core of our batch on one thread."""
-    seconds = raw_batch(n, steps, 1, track)
+    seconds = raw_batch(n, steps, 1, track, core)
     return n * steps * float(_core.default_env_config()["control_dt"]) / seconds
 
 
@@ -160,12 +180,51 @@ def mujoco_rates(steps: int) -> dict[str, float] | None:
     return {"ant_v5": ant_v5, "raw_mujoco_ant": raw, "mujoco_version": mujoco.__version__}
 
 
+def compare_cores(path: str, quick: bool, repeat: int) -> dict[str, Any]:
+    """This build's simulation rate against the build at ``path``, track by track, one thread,
+    interleaved (``repeat`` pairs; the median of the pairs' ratios)."""
+    other = load_core(path)
+    n, steps = (4, 3) if quick else (64, 40)
+    print(f"This core against {path} (simulated s per wall s, 1 thread, median of {repeat}):")
+    out = {}
+    for track in TRACKS:
+        ratios, mine, theirs = [], [], []
+        for _ in range(repeat):
+            a = sim_rate_ours(n, steps, track)
+            b = sim_rate_ours(n, steps, track, other)
+            mine.append(a)
+            theirs.append(b)
+            ratios.append(a / b)
+        ratio = sorted(ratios)[len(ratios) // 2]
+        out[track] = {"this": max(mine), "other": max(theirs), "ratio": ratio}
+        print(
+            f"  {track:11s}: {max(mine):7.1f} vs {max(theirs):7.1f}  (this / other "
+            f"{ratio:.3f}, pairs {min(ratios):.3f}-{max(ratios):.3f})",
+            flush=True,
+        )
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="tiny sizes (a smoke run)")
     parser.add_argument("--json", action="store_true", help="print the results as JSON too")
     parser.add_argument("--repeat", type=int, default=5, help="interleaved repeats (best kept)")
+    parser.add_argument(
+        "--compare-core",
+        metavar="SO",
+        help="another build of the native module: its simulation rate beside this one's",
+    )
+    parser.add_argument(
+        "--only-compare", action="store_true", help="with --compare-core: measure only that"
+    )
     args = parser.parse_args()
+    if args.compare_core:
+        results = compare_cores(args.compare_core, args.quick, args.repeat)
+        if args.json:
+            print(json.dumps(results, indent=2))
+        if args.only_compare:
+            return
     sizes = [1, 4] if args.quick else [1, 16, 64, 256]
     budget = 0.05 if args.quick else 1.0
     repeat = 1 if args.quick else args.repeat
