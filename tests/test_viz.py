@@ -646,7 +646,14 @@ def test_record_command_plays_an_sb3_model(tmp_path, capsys):
     )
     model.save(tmp_path / "model.zip")
     out = tmp_path / "model.rrd"
-    argv = ["record", "--policy", str(tmp_path / "model.zip"), "--terrain", "water"]
+    argv = [
+        "record",
+        "--policy",
+        str(tmp_path / "model.zip"),
+        "--terrain",
+        "water",
+        "--trust-pickle",
+    ]
     assert main([*argv, "--out", str(out), "--max-steps", "4", "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary["control_dt"] == 0.05 and summary["rows"] == 5

@@ -20,8 +20,11 @@ argument of the SB3 algorithm (``policy_kwargs`` may name ``activation_fn`` as `
 
 **A run folder** ``<out>/<env>__<algo>__<seed>__<YYYYmmdd-HHMMSS>/`` holds :data:`RUN_FILES`:
 ``config.yml`` (every resolved argument and hyperparameter, the env's full configuration and
-the versions), ``command.txt`` (the command line), ``model.zip`` and ``vecnormalize.pkl`` (the
-final model and its normalisation statistics), ``progress.csv`` (one row per evaluation:
+the versions), ``command.txt`` (the command line), ``policy.json`` and ``policy.safetensors``
+(the final policy and its normalisation statistics in files that cannot run code,
+:mod:`waterrunner.learned`: what evaluation reads), ``model.zip`` and ``vecnormalize.pkl`` (the
+same as SB3 saves them, pickles, for going on training with SB3; reading them needs
+``trust_pickle``), ``progress.csv`` (one row per evaluation:
 :data:`PROGRESS_COLUMNS`), ``curves.png``; and ``checkpoints/`` (``model_<steps>.zip`` with
 ``vecnormalize_<steps>.pkl``) and ``sb3/`` (SB3's own log: losses; TensorBoard files when
 TensorBoard is installed).
@@ -89,6 +92,8 @@ EPISODE_KEYS = ("terrain", "max_episode_steps")
 RUN_FILES = (
     "config.yml",
     "command.txt",
+    "policy.json",
+    "policy.safetensors",
     "model.zip",
     "vecnormalize.pkl",
     "progress.csv",

@@ -18,8 +18,8 @@
    + i, never trained on) with :func:`waterrunner.baselines.evaluate` and the current
    VecNormalize statistics (read, not updated); checkpoints, ``progress.csv`` and a progress
    bar on stderr;
-5. the run folder (:mod:`waterrunner.runs`): ``config.yml``, ``command.txt``, ``model.zip``,
-   ``vecnormalize.pkl``, ``progress.csv``, ``curves.png``.
+5. the run folder (:mod:`waterrunner.runs`): ``config.yml``, ``command.txt``, ``policy.json``,
+   ``policy.safetensors``, ``model.zip``, ``vecnormalize.pkl``, ``progress.csv``, ``curves.png``.
 
 Why the script is here and ``training/ppo.py`` only calls it: ``waterrunner train`` must run
 from the installed package, and an installed package cannot import a file of the
@@ -58,12 +58,11 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-from waterrunner import runs
+from waterrunner import learned, runs
 from waterrunner._json import jsonable
 from waterrunner._progress import progress_fn
 from waterrunner.baselines import evaluate
 from waterrunner.errors import InvalidParameterError
-from waterrunner.evaluation import Sb3Policy
 from waterrunner.runs import EVAL_SEED, PROGRESS_COLUMNS, TrainConfig
 from waterrunner.sb3 import Sb3VecEnv
 
@@ -251,7 +250,9 @@ class RunCallback(BaseCallback):
         """Evaluate on the held-out seeds, append a row to ``progress.csv``."""
         t = time.perf_counter()
         normalizer = self.model.get_vec_normalize_env()
-        policy = Sb3Policy(self.model, normalizer, name=self.run_dir.name)
+        # The deterministic forward pass of the model and the statistics as they are now: the
+        # same numbers as `waterrunner evaluate` gives the saved run folder.
+        policy = learned.from_sb3(self.model, normalizer, name=self.run_dir.name)
         result = evaluate(
             policy,
             episodes=self.eval_episodes,
@@ -478,6 +479,7 @@ def train(
         callback.close()
         model.save(run_dir / "model.zip")
         venv.save(str(run_dir / "vecnormalize.pkl"))
+        learned.export_sb3(model, venv, run_dir, runs.task_kwargs(env_kwargs))
         if callback.rows:
             plot_curves(callback.rows, run_dir / "curves.png", run_dir.name)
         model.logger.close()
@@ -539,6 +541,17 @@ def _train_units(
     return packed
 
 
+def _packed_from_plain(plain: Any) -> tuple[str, bytes]:
+    """A packed run of :func:`_train_units` read back from the sweep cache (plain data: kept
+    as it is); ValueError for anything else."""
+    if not (type(plain) is tuple and len(plain) == 2 and type(plain[1]) is bytes):
+        raise ValueError("not a packed run (name, bytes)")
+    name = plain[0]
+    if type(name) is not str or not name or name in (".", "..") or "/" in name or "\\" in name:
+        raise ValueError(f"not a run folder's name: {name!r}")
+    return plain
+
+
 def _unpack(name: str, blob: bytes, out: Path, command: str, seed: int) -> Path:
     """A packed run under ``out`` (kept as it is if already there: a resumed sweep), its
     ``config.yml`` and ``command.txt`` saying where it is and what made it."""
@@ -579,7 +592,7 @@ def train_seeds(
         InvalidParameterError: a bad argument (before anything is trained), naming it.
         ClusterError: Ray cannot run the seeds (:mod:`waterrunner.execution`).
     """
-    from waterrunner.execution import Executor
+    from waterrunner.execution import Codec, Executor
 
     if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
         raise InvalidParameterError(f"seeds must be an integer >= 1, got {seeds!r}", "seeds")
@@ -611,6 +624,7 @@ def train_seeds(
         weights=[timesteps] * seeds,
         threads=cfg.num_threads,
         report=report,
+        codec=Codec(decode=_packed_from_plain),
     )
     command = command if command is not None else shlex.join(sys.orig_argv)
     return [

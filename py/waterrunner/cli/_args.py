@@ -17,12 +17,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import re
 import sys
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 from waterrunner._json import jsonable
 from waterrunner.errors import InvalidParameterError
@@ -48,6 +49,7 @@ __all__ = [
     "freq_list",
     "gait_list",
     "flag_for",
+    "json_output",
     "out_dir",
     "overrides",
     "param_assignment",
@@ -134,8 +136,24 @@ def _add_shared(p: argparse.ArgumentParser, dest: str, help_text: str) -> None:
 
 
 def add_json_option(p: argparse.ArgumentParser, help_text: str) -> None:
-    """``--json`` of a command (also accepted before the command word)."""
+    """``--json`` of a command (also accepted before the command word). With it, the command
+    runs inside :func:`json_output` and prints its document with :func:`print_json` (what
+    else it writes to stdout goes to stderr)."""
     _add_shared(p, "json", help_text)
+
+
+#: ``--trust-pickle``'s help: why reading a pickle needs it.
+TRUST_PICKLE_HELP = (
+    "also read pickle-based files: an SB3 model .zip, a vecnormalize.pkl, a run folder of an "
+    "older waterrunner. Unpickling can run any code the file holds, so give this only for "
+    "files you trust (run folders of this version and `pretrained` need no pickle: their "
+    "policy.json and policy.safetensors cannot run code)"
+)
+
+
+def add_trust_pickle_option(p: argparse.ArgumentParser) -> None:
+    """``--trust-pickle``: the opt-in to reading a policy from pickle-based files."""
+    p.add_argument("--trust-pickle", action="store_true", help=TRUST_PICKLE_HELP)
 
 
 def add_quiet_option(p: argparse.ArgumentParser, help_text: str) -> None:
@@ -245,8 +263,62 @@ def overrides(args: argparse.Namespace, reserved: Sequence[str] = ()) -> dict[st
 # output
 
 
+#: Inside :func:`json_output`: the documents :func:`print_json` was given, to be written at its
+#: end; None outside.
+_documents: list[str] | None = None
+
+
 def print_json(obj: Any) -> None:
-    sys.stdout.write(json.dumps(jsonable(obj), indent=2, allow_nan=False) + "\n")
+    """``obj`` as JSON on stdout (inside :func:`json_output`: when it ends)."""
+    text = json.dumps(jsonable(obj), indent=2, allow_nan=False) + "\n"
+    if _documents is None:
+        sys.stdout.write(text)
+    else:
+        _documents.append(text)
+
+
+def _flush(stream: TextIO | None) -> None:
+    try:
+        if stream is not None:
+            stream.flush()
+    except (OSError, ValueError):  # closed, or a broken pipe: nothing more to keep
+        pass
+
+
+@contextmanager
+def json_output() -> Iterator[None]:
+    """Run a ``--json`` command inside, so that stdout carries its JSON document and nothing
+    else: while it runs, whatever else is written to stdout (Python's ``print``, native code,
+    child processes such as a Ray instance started here, anything a library forwards) goes to
+    stderr, file descriptor 1 pointing at stderr's (``os.dup2``) and ``sys.stdout`` being
+    ``sys.stderr``; :func:`print_json` keeps its document, written to the real stdout at the
+    end."""
+    global _documents
+    out, previous = sys.stdout, _documents
+    _flush(out)
+    saved: int | None = None
+    try:
+        saved = os.dup(1)
+        os.dup2(2, 1)
+    except OSError:  # no fd 1 or 2: nothing to point elsewhere
+        if saved is not None:
+            os.close(saved)
+            saved = None
+    documents: list[str] = []
+    _documents = documents
+    sys.stdout = sys.stderr
+    try:
+        yield
+    finally:
+        _flush(sys.stdout)
+        _flush(out)  # what was written to it meanwhile goes to stderr too
+        sys.stdout, _documents = out, previous
+        if saved is not None:
+            os.dup2(saved, 1)
+            os.close(saved)
+        if documents:
+            out.write("".join(documents))
+            out.flush()
 
 
 def print_table(rows: Sequence[Sequence[str]], headers: Sequence[str]) -> None:

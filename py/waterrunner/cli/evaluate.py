@@ -35,6 +35,7 @@ from waterrunner.baselines import TERRAINS, SurfaceSwitching
 from waterrunner.cli._args import (
     UsageError,
     add_report_options,
+    add_trust_pickle_option,
     api_errors,
     out_dir,
     positive_int,
@@ -96,13 +97,16 @@ def add_evaluate(sub: Any) -> None:
         required=True,
         metavar="SPEC",
         help="pretrained (the policy shipped in the package), a run folder of `waterrunner "
-        "train` (model + VecNormalize), an SB3 model file, or a fixed gait such as trot@9",
+        "train` (its policy.json and policy.safetensors), an SB3 model file (--trust-pickle), "
+        "or a fixed gait such as trot@9",
     )
     p.add_argument(
         "--vecnormalize",
         metavar="PKL",
-        help="with MODEL.zip: the VecNormalize statistics it was trained with (default: none)",
+        help="with MODEL.zip: the VecNormalize statistics it was trained with (default: none; "
+        "a pickle: needs --trust-pickle)",
     )
+    add_trust_pickle_option(p)
     p.add_argument("--episodes", type=positive_int, default=100, metavar="N", help="default: 100")
     p.add_argument(
         "--terrain",
@@ -164,7 +168,9 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     flags = {key: "--env-kwarg" for key in default_env_config()} | _FLAGS
     with api_errors(args, flags):
         try:
-            loaded = load_learned_policy(args.policy, args.vecnormalize, dict(args.env_kwarg))
+            loaded = load_learned_policy(
+                args.policy, args.vecnormalize, dict(args.env_kwarg), args.trust_pickle
+            )
         except ImportError as err:  # a model needs the rl extra
             message = f"loading a model needs the rl extra (pip install 'waterrunner[rl]'): {err}"
             raise UsageError(args.prog, message) from None

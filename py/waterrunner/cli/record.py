@@ -31,6 +31,7 @@ from waterrunner.cli._args import (
     UsageError,
     add_json_option,
     add_param_option,
+    add_trust_pickle_option,
     api_errors,
     finite_float,
     positive_int,
@@ -74,9 +75,10 @@ def add_record(sub: Any) -> None:
         "--policy",
         required=True,
         metavar="SPEC",
-        help="pretrained, a run folder, an SB3 model file or GAIT@HZ (trot, pace, bound, pronk "
-        "at 1-12 Hz, e.g. trot@9)",
+        help="pretrained, a run folder, an SB3 model file (--trust-pickle) or GAIT@HZ (trot, "
+        "pace, bound, pronk at 1-12 Hz, e.g. trot@9)",
     )
+    add_trust_pickle_option(p)
     p.add_argument(
         "--terrain", choices=("ground", "water", "mixed"), default="mixed", help="the track"
     )
@@ -123,7 +125,7 @@ def _cmd_record(args: argparse.Namespace) -> int:
         from waterrunner.evaluation import load_learned_policy
         from waterrunner.runs import episode_kwargs
 
-        loaded = load_learned_policy(args.policy)
+        loaded = load_learned_policy(args.policy, trust_pickle=args.trust_pickle)
         policy, gait = loaded.policy, loaded.gait
         config: dict[str, Any] = episode_kwargs(loaded.env_kwargs)
         config |= {"terrain": args.terrain, "params": {**config.get("params", {}), **params}}

@@ -34,6 +34,7 @@ from waterrunner.cli._args import (
     add_json_option,
     add_param_option,
     add_quiet_option,
+    add_trust_pickle_option,
     api_errors,
     axis_values,
     executor_from,
@@ -119,9 +120,10 @@ def add_stability(sub: Any) -> None:
     p.add_argument(
         "--policy",
         metavar="SPEC",
-        help="pretrained, a run folder, a model .zip or GAIT@HZ: analyse this policy's gait "
-        "instead of the planar robot",
+        help="pretrained, a run folder, a model .zip (--trust-pickle) or GAIT@HZ: analyse this "
+        "policy's gait instead of the planar robot",
     )
+    add_trust_pickle_option(p)
     p.add_argument(
         "--terrain",
         choices=GAIT_TERRAINS,
@@ -202,8 +204,10 @@ def _cmd_gait(args: argparse.Namespace) -> int:
         "dt": "--dt",
     }
     with api_errors(args, flags, {}):
+        from waterrunner.evaluation import load_learned_policy
+
         r = gait_floquet(
-            args.policy,
+            load_learned_policy(args.policy, trust_pickle=args.trust_pickle),
             args.terrain,
             duration_s=args.duration,
             settle_s=args.settle,
