@@ -9,7 +9,7 @@ OUT    ?= out
 RUST_SOURCES := $(shell find env-core py/src -name '*.rs') Cargo.toml env-core/Cargo.toml py/Cargo.toml
 export PATH := $(CURDIR)/$(BIN):$(PATH)
 
-.PHONY: demo test test-rust test-python lint test-slow bench train pretrained clean
+.PHONY: demo test test-rust test-python lint test-slow bench train pretrained readme clean
 
 $(BIN)/activate:
 	$(PYTHON) -m venv $(VENV)
@@ -45,6 +45,7 @@ lint: $(VENV)/.installed
 
 test-rust:
 	cargo test -p env-core
+	cargo test -p waterrunner-py
 
 test-python: $(VENV)/.installed
 	$(PY) -m pytest -q -m "not slow"
@@ -61,11 +62,22 @@ train: $(VENV)/.installed
 	$(BIN)/waterrunner train --algo ppo --out runs $(TRAIN_ARGS)
 
 # Ship a run folder as the package's `pretrained` policy: make pretrained RUN=runs/<run folder>.
+# Only files that cannot run code when read: the policy as JSON and safetensors, no pickle.
 PRETRAINED := py/waterrunner/data/pretrained
 pretrained:
 	@test -n "$(RUN)" || (echo "usage: make pretrained RUN=runs/<run folder>" && exit 2)
 	rm -rf $(PRETRAINED) && mkdir -p $(PRETRAINED)
-	cp $(RUN)/config.yml $(RUN)/command.txt $(RUN)/model.zip $(RUN)/vecnormalize.pkl $(RUN)/progress.csv $(RUN)/curves.png $(PRETRAINED)/
+	cp $(RUN)/config.yml $(RUN)/command.txt $(RUN)/policy.json $(RUN)/policy.safetensors $(RUN)/progress.csv $(RUN)/curves.png $(PRETRAINED)/
+
+# The README's result tables (its <!-- generated: NAME ... --> blocks): their results recomputed
+# into docs/results/*.json (the baselines grid on seeds 0-63, the shipped policy against the
+# whole grid on the 100 held-out seeds and its gait's Floquet analysis: 27 min on 2 cores busy
+# with other work, the grid 11 min of it, which takes 3.4 min on idle ones), then rendered into
+# README.md. tests/test_readme_tables.py checks that the README holds what
+# the JSON renders and that the JSON is what the physics computes. To re-render only:
+# waterrunner readme-tables --write README.md; one source: --compute baselines.
+readme: $(VENV)/.installed
+	$(BIN)/waterrunner readme-tables --compute --write README.md
 
 # Speed figures of the README: criterion benches of env-core (about 30 s).
 bench:

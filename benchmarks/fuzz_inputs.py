@@ -270,7 +270,13 @@ def long_run(
             bad = non_finite(obs, reward, infos)
             if bad:
                 failures.append(f"config {configs}: non-finite {', '.join(bad)}")
-            diverged += int(np.count_nonzero(infos["diverged"]))
+            hit = np.flatnonzero(infos["diverged"])
+            if hit.size:
+                diverged += int(hit.size)
+                failures.append(
+                    f"config {configs}, robots {hit.tolist()} diverged (policy "
+                    f"{policy.gait or 'random'}): {json.dumps(config)}"
+                )
             done += num_envs
         envs.close()
         del envs
@@ -300,7 +306,7 @@ def long_run(
     if not quiet:
         print(file=sys.stderr)
     if diverged:
-        failures.append(f"{diverged} steps reported a diverged robot")
+        failures.append(f"{diverged} steps reported a diverged robot in all")
     rss = [r for _, r in samples]
     return {
         "mode": "long",

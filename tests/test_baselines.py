@@ -42,6 +42,7 @@ SUMMARY_KEYS = {
     "terrain",
     "episodes",
     "success_rate",
+    "success_ci",
     "progress_mean",
     "progress_median",
     "progress_unit",
@@ -52,6 +53,7 @@ SUMMARY_KEYS = {
     "energy_mean",
     "power_mean",
     "cot",
+    "cot_ci",
     "cot_median",
     "track_length_mean",
     "counts",
@@ -410,6 +412,7 @@ def test_cli_table_and_out_dir(tmp_path, capsys):
     assert code == 0 and err == ""
     assert "## ground (endless" in out and "## water (endless" in out and "## mixed track" in out
     assert "| trot | 2 |" in out and "**switching** (ground trot@2, water pronk@7)" in out
+    assert "| success % (95 % CI) |" in out and "| COT (95 % CI) |" in out
     assert (out_dir / "baselines.png").read_bytes()[:8] == PNG_MAGIC
     assert (out_dir / "baselines.md").read_text(encoding="utf-8") in out
     data = json.loads((out_dir / "baselines.json").read_text(encoding="utf-8"))

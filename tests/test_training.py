@@ -13,6 +13,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import pickle
 import shutil
 import subprocess
 import sys
@@ -27,7 +28,7 @@ pytest.importorskip("stable_baselines3")
 from stable_baselines3 import PPO  # noqa: E402
 from tiny_run import TINY_RUN  # noqa: E402
 
-from waterrunner import _yaml, runs  # noqa: E402
+from waterrunner import _yaml, learned, runs  # noqa: E402
 from waterrunner._json import jsonable  # noqa: E402
 from waterrunner.baselines import (
     SurfaceSwitching,  # noqa: E402
@@ -134,32 +135,38 @@ def test_config_yml_round_trips_and_holds_everything(run_dir):
 
 
 def test_the_last_evaluation_is_the_saved_model_with_its_statistics(run_dir):
-    # The callback's evaluation (the model's deterministic action on observations normalised
-    # with the live VecNormalize statistics) and one of the saved model + vecnormalize.pkl
-    # are the same numbers on the same held-out seeds.
+    # The callback's evaluation (the deterministic forward pass of the live model with the
+    # live VecNormalize statistics), one of the saved policy files and one of the saved
+    # model.zip + vecnormalize.pkl (trusted) are the same numbers on the same held-out seeds.
     with (run_dir / "progress.csv").open() as f:
         last = list(csv.DictReader(f))[-1]
-    loaded = load_learned_policy(run_dir)
-    before = loaded.policy.normalizer.obs_rms.count  # type: ignore[attr-defined]
-    r = evaluate(loaded.policy, episodes=2, seed=runs.EVAL_SEED, max_episode_steps=20)
-    assert loaded.policy.normalizer.obs_rms.count == before  # type: ignore[attr-defined]
-    s = r.summary()
-    assert float(last["eval_progress_mean"]) == s["progress_mean"]
-    assert float(last["eval_distance_mean"]) == s["distance_mean"]
-    assert float(last["eval_success_rate"]) == s["success_rate"]
+    for trusted in (False, True):
+        folder = run_dir
+        if trusted:  # the pickles alone, as an older waterrunner's run folder holds
+            folder = run_dir.parent / "pickles-only"
+            shutil.copytree(run_dir, folder, dirs_exist_ok=True)
+            for name in learned.POLICY_FILES:
+                (folder / name).unlink()
+        loaded = load_learned_policy(folder, trust_pickle=trusted)
+        assert isinstance(loaded.policy, learned.MlpPolicy)
+        r = evaluate(loaded.policy, episodes=2, seed=runs.EVAL_SEED, max_episode_steps=20)
+        s = r.summary()
+        assert float(last["eval_progress_mean"]) == s["progress_mean"]
+        assert float(last["eval_distance_mean"]) == s["distance_mean"]
+        assert float(last["eval_success_rate"]) == s["success_rate"]
 
 
-def test_the_policy_normalises_then_acts_deterministically(run_dir):
-    loaded = load_learned_policy(run_dir)
-    policy = loaded.policy
+def test_the_policy_normalises_then_acts_as_sb3_predicts(run_dir):
+    policy = load_learned_policy(run_dir).policy
+    model = PPO.load(run_dir / "model.zip", device="cpu")
+    with (run_dir / "vecnormalize.pkl").open("rb") as f:
+        normalizer = pickle.load(f)  # this test's own file
     obs, _ = WaterRunnerVectorEnv(3).reset(seed=runs.EVAL_SEED)
-    normalised = policy.normalizer.normalize_obs(obs)  # type: ignore[attr-defined]
-    expected = np.concatenate(  # row by row, as the policy computes them
-        [policy.model.predict(row[None], deterministic=True)[0] for row in normalised]  # type: ignore[attr-defined]
-    )
-    np.testing.assert_array_equal(policy(obs), expected)
-    raw, _ = policy.model.predict(obs, deterministic=True)  # type: ignore[attr-defined]
-    assert not np.array_equal(raw, expected), "the statistics must change the input"
+    expected, _ = model.predict(normalizer.normalize_obs(obs), deterministic=True)
+    # float64 here, torch's float32 kernels there
+    np.testing.assert_allclose(policy(obs), expected, atol=1e-6, rtol=0)
+    raw, _ = model.predict(obs, deterministic=True)
+    assert np.abs(raw - expected).max() > 1e-3, "the statistics must change the input"
 
 
 def test_waterrunner_train_writes_a_run_folder(tmp_path, capsys):
@@ -252,7 +259,7 @@ def test_evaluate_writes_the_report_and_the_figure(run_dir, tmp_path, capsys):
     assert code == 0, err
     report = (tmp_path / "evaluation.md").read_text()
     assert out.startswith(report) and "wrote evaluation_png" in out
-    assert "| gait | Hz | success % | progress % |" in report  # baselines' columns
+    assert "| gait | Hz | success % (95 % CI) | progress % |" in report  # baselines' columns
     assert "best fixed gait trot@9" in report and "switching (ground trot@9" in report
     assert "| ground |" in report and "| water |" in report
     assert (tmp_path / "evaluation.png").read_bytes()[:8] == PNG_MAGIC
@@ -339,37 +346,43 @@ def test_a_missing_model_file(tmp_path, run_dir, capsys):
     empty = tmp_path / "run"
     shutil.copytree(run_dir, empty)
     (empty / "model.zip").unlink()
+    for name in learned.POLICY_FILES:
+        (empty / name).unlink()
     assert "has no model.zip" in _bad(capsys, str(empty))
 
 
 def test_a_corrupt_model_file(tmp_path, run_dir, capsys):
     junk = tmp_path / "model.zip"
     junk.write_bytes(b"not a zip at all")
-    assert "not a readable SB3 model" in _named(junk)
-    assert "argument --policy" in _bad(capsys, str(junk))
+    assert "not a readable SB3 model" in _named(junk, trust_pickle=True)
+    assert "argument --policy" in _bad(capsys, str(junk), "--trust-pickle")
     broken = tmp_path / "run"
     shutil.copytree(run_dir, broken)
+    for name in learned.POLICY_FILES:
+        (broken / name).unlink()
     data = (broken / "model.zip").read_bytes()
     (broken / "model.zip").write_bytes(data[: len(data) // 2])  # a truncated zip
-    assert "not a readable SB3 model" in _bad(capsys, str(broken))
+    assert "not a readable SB3 model" in _bad(capsys, str(broken), "--trust-pickle")
 
 
 def test_a_run_folder_without_vecnormalize(tmp_path, run_dir, capsys):
     copy = tmp_path / "run"
     shutil.copytree(run_dir, copy)
+    for name in learned.POLICY_FILES:
+        (copy / name).unlink()
     (copy / "vecnormalize.pkl").unlink()
     assert "has no vecnormalize.pkl" in _named(copy)
     assert "argument --policy: policy: the run folder" in _bad(capsys, str(copy))
     (copy / "vecnormalize.pkl").write_bytes(b"\x80\x04garbage")
-    assert "not a readable VecNormalize" in _named(copy)
+    assert "not a readable VecNormalize" in _named(copy, trust_pickle=True)
 
 
 def test_a_bad_vecnormalize_for_a_model_file(tmp_path, run_dir, capsys):
     model = str(run_dir / "model.zip")
-    err = _bad(capsys, model, "--vecnormalize", str(tmp_path / "none.pkl"))
+    err = _bad(capsys, model, "--vecnormalize", str(tmp_path / "none.pkl"), "--trust-pickle")
     assert "argument --vecnormalize: vecnormalize: no such file" in err
     (tmp_path / "x.pkl").write_bytes(b"junk")
-    _named(model, "vecnormalize", vecnormalize=tmp_path / "x.pkl")
+    _named(model, "vecnormalize", vecnormalize=tmp_path / "x.pkl", trust_pickle=True)
     _named(run_dir, "vecnormalize", vecnormalize=run_dir / "vecnormalize.pkl")
 
 
@@ -385,8 +398,9 @@ def test_an_unknown_gait(capsys):
 def test_a_policy_whose_spaces_do_not_match(tmp_path, capsys, obs_dim, act_dim, what):
     path = tmp_path / "other.zip"
     PPO("MlpPolicy", _Spaces(obs_dim, act_dim), n_steps=8, batch_size=8, device="cpu").save(path)
-    assert f"its {what} space" in _named(path)
-    assert f"argument --policy: policy: '{path}': its {what} space" in _bad(capsys, str(path))
+    assert f"its {what} space" in _named(path, trust_pickle=True)
+    err = _bad(capsys, str(path), "--trust-pickle")
+    assert f"argument --policy: policy: '{path}': its {what} space" in err
 
 
 def test_bad_env_arguments_of_evaluate(run_dir, capsys):

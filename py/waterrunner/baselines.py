@@ -42,6 +42,10 @@ Definitions (per episode; the summary statistics are over the episodes):
   ``inf`` (``None`` in :meth:`~BaselineResult.to_dict`). The summary's ``cot`` pools the
   episodes, ``Σ energy / (m g Σ max(distance, 0))`` (``inf``/``None`` when nothing moved
   forward); ``cot_median`` is the median of the per-episode values.
+- **95 % intervals** (:mod:`waterrunner.stats`): ``success_ci``, the Wilson score interval of
+  the success rate; ``cot_ci``, the percentile bootstrap interval of the pooled ``cot`` (the
+  episodes resampled whole, from a fixed seed: the same episodes give the same interval on
+  every machine; ``inf``/``None`` at an end where resamples moved nothing forward).
 - **where it ended**: the COM x at the end (``end_x``, m), the surface under the body there
   (the env's ``body_surface``: 0 ground, 1 water), the track segment (index into the env's
   ``track(i)``; on ``"mixed"`` named ``first_ground``, ``water``, ``last_ground``) and the
@@ -67,7 +71,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
@@ -81,7 +85,8 @@ from waterrunner.envs import MAX_EPISODE_STEPS
 from waterrunner.envs._common import check_seed
 from waterrunner.envs.vector import WaterRunnerVectorEnv
 from waterrunner.errors import InvalidParameterError
-from waterrunner.execution import Executor, Tick
+from waterrunner.execution import Codec, Executor, Tick
+from waterrunner.stats import bootstrap_ratio, rate_cell, value_cell, wilson
 from waterrunner.viz.policies import GAITS, FixedGait
 
 __all__ = [
@@ -274,6 +279,17 @@ class BaselineResult:
         """How many episodes ended each way (keys :data:`OUTCOMES`)."""
         return {o: int(np.sum(self.outcome == o)) for o in OUTCOMES}
 
+    def _cot_interval(self, forward: np.ndarray) -> list[float]:
+        """The bootstrap interval of the pooled COT, kept for the episodes it was computed
+        from (a report asks for the summary many times)."""
+        key = (self.mass, self.energy.tobytes(), forward.tobytes())
+        cached = self.__dict__.get("_cot_ci")
+        if cached is None or cached[0] != key:
+            lo, hi = bootstrap_ratio(self.energy, forward)
+            cached = (key, [lo / (self.mass * G), hi / (self.mass * G)])
+            self.__dict__["_cot_ci"] = cached
+        return list(cached[1])
+
     def summary(self) -> dict[str, Any]:
         """The summary statistics (floats may be ``inf``/NaN; :meth:`to_dict` makes them
         ``None``)."""
@@ -282,6 +298,7 @@ class BaselineResult:
         forward = np.maximum(self.distance, 0.0)
         moved = float(forward.sum())
         pooled = float(self.energy.sum()) / (self.mass * G * moved) if moved > 0 else math.inf
+        cot_ci = self._cot_interval(forward) if moved > 0 else [math.inf, math.inf]
         failed = self.failed
         names = self.segment_names
         by_segment: dict[str, int] = {}
@@ -296,6 +313,7 @@ class BaselineResult:
             "terrain": self.terrain,
             "episodes": n,
             "success_rate": self.success_rate,
+            "success_ci": list(wilson(counts["success"], n)),
             "progress_mean": _mean(self.progress),
             "progress_median": _median(self.progress),
             "progress_unit": "fraction of the track" if self.has_end else "m",
@@ -306,6 +324,7 @@ class BaselineResult:
             "energy_mean": _mean(self.energy),
             "power_mean": _mean(self.power),
             "cot": pooled,
+            "cot_ci": cot_ci,
             "cot_median": _median(self.cot),
             "track_length_mean": _mean(self.track_length),
             "counts": counts,
@@ -664,7 +683,11 @@ class GridResult:
             "the mean distance (m).",
             "- speed: mean of distance / duration (m/s).",
             "- COT: electrical cost of transport, sum of energy / (m g sum of forward "
-            "distance) over the episodes (inf when nothing moved forward).",
+            "distance) over the episodes, failed ones included (inf when nothing moved "
+            "forward).",
+            "- 95 % CI: success, the Wilson score interval; COT, the percentile bootstrap "
+            "interval over the episodes (2000 resamples from a fixed seed: the same episodes "
+            "give the same interval).",
             "- failures: mixed, the failed episodes per segment (first ground / water / last "
             "ground) and their median distance to the nearest change of surface; ground and "
             "water, the median x at failure.",
@@ -692,10 +715,10 @@ def _markdown_row(name: str, hz: str, r: BaselineResult) -> str:
     cells = [
         name,
         hz,
-        _fmt(100 * s["success_rate"], ".0f"),
+        rate_cell(s["success_rate"], s["success_ci"]),
         progress,
         _fmt(s["speed_mean"], ".2f"),
-        _fmt(s["cot"], ".1f"),
+        value_cell(s["cot"], s["cot_ci"], ".1f"),
         *(_fmt(100 * frac[o], ".0f") for o in ("flipped", "sank", "diverged", "timeout")),
         *where,
     ]
@@ -706,7 +729,8 @@ def results_table(rows: Sequence[tuple[str, str, BaselineResult]], has_end: bool
     """The markdown table of :meth:`GridResult.markdown` (header, separator, one line per row)
     for ``rows`` of ``(policy name, Hz column, result)``; ``has_end``: the columns of a track
     with an end (progress %, failures per segment) or of an endless one (distance, fail x).
-    Other reports (``waterrunner evaluate``) use it to print the same numbers."""
+    Success and COT carry their 95 % intervals (``success_ci``, ``cot_ci``). Other reports
+    (``waterrunner evaluate``) use it to print the same numbers."""
     if has_end:
         head = ["progress %"]
         where = ["failures G1/W/G2", "fail Δtransition m"]
@@ -716,10 +740,10 @@ def results_table(rows: Sequence[tuple[str, str, BaselineResult]], has_end: bool
     headers = [
         "gait",
         "Hz",
-        "success %",
+        "success % (95 % CI)",
         *head,
         "speed m/s",
-        "COT",
+        "COT (95 % CI)",
         "flipped %",
         "sank %",
         "diverged %",
@@ -903,7 +927,76 @@ def _evaluations(
             label = "" if unit is None else _unit_label(*units[unit])
             report(offset + done, total, label)
 
-    return runner.run(_evaluate_units, common, units, name="baselines", threads=threads, report=say)
+    return runner.run(
+        _evaluate_units,
+        common,
+        units,
+        name="baselines",
+        threads=threads,
+        report=say,
+        codec=_RESULT_CODEC,
+    )
+
+
+#: :class:`BaselineResult`'s per-episode arrays: each field's dtype kind.
+_EPISODE_ARRAYS = {
+    "track_length": "f",
+    "steps": "i",
+    "outcome": "U",
+    "distance": "f",
+    "progress": "f",
+    "speed": "f",
+    "energy": "f",
+    "power": "f",
+    "cot": "f",
+    "end_x": "f",
+    "end_surface": "i",
+    "end_segment": "i",
+    "end_transition_distance": "f",
+}
+
+
+def _result_to_plain(r: BaselineResult) -> dict[str, Any]:
+    """A :class:`BaselineResult` as plain data for the sweep cache: its fields, as they are."""
+    return {f.name: getattr(r, f.name) for f in fields(BaselineResult)}
+
+
+def _result_from_plain(plain: Any) -> BaselineResult:
+    """The :class:`BaselineResult` of :func:`_result_to_plain`; ValueError for anything else."""
+    names = [f.name for f in fields(BaselineResult)]
+    if type(plain) is not dict or sorted(plain) != sorted(names):
+        raise ValueError("not the fields of a BaselineResult")
+    sizes = set()
+    for name, kind in _EPISODE_ARRAYS.items():
+        a = plain[name]
+        if not isinstance(a, np.ndarray) or a.dtype.kind != kind or a.ndim != 1:
+            raise ValueError(f"{name} is not a vector of dtype kind {kind!r}")
+        sizes.add(a.size)
+    segments = plain["segment_names"]
+    if not (
+        type(segments) is list
+        and all(type(s) is list and all(type(x) is str for x in s) for s in segments)
+    ):
+        raise ValueError("segment_names is not a list of lists of names")
+    if len(sizes | {len(segments)}) != 1:
+        raise ValueError("the per-episode fields differ in length")
+    for name, kind in (
+        ("policy", str),
+        ("seed", int),
+        ("max_episode_steps", int),
+        ("control_dt", float),
+        ("mass", float),
+        ("env_kwargs", dict),
+    ):
+        if not isinstance(plain[name], kind) or isinstance(plain[name], bool):
+            raise ValueError(f"{name} is not a {kind.__name__}")
+    if not isinstance(plain["terrain"], str | list):
+        raise ValueError("terrain is not a name or a list of segments")
+    return BaselineResult(**plain)
+
+
+#: How the sweep cache keeps a :class:`BaselineResult` (:class:`~waterrunner.execution.Codec`).
+_RESULT_CODEC = Codec(_result_to_plain, _result_from_plain)
 
 
 def _unit_label(terrain: str, policy: FixedGait | SurfaceSwitching) -> str:

@@ -2,11 +2,13 @@
 evaluate``).
 
 :func:`load_learned_policy` turns ``pretrained`` (the run folder shipped in the package),
-``RUN_DIR`` (a run folder of :mod:`waterrunner.runs`: model,
-VecNormalize statistics and the env arguments it was trained with), ``MODEL.zip`` (an SB3
-model alone, optionally with a ``vecnormalize.pkl``) or ``GAIT@HZ`` into a policy of
-:func:`waterrunner.baselines.evaluate` (:class:`Sb3Policy`: the observation normalised with
-the saved statistics, never updated, then the model's deterministic action).
+``RUN_DIR`` (a run folder of :mod:`waterrunner.runs`: its ``policy.json`` and
+``policy.safetensors`` — the network, the VecNormalize statistics and the env arguments it was
+trained with), ``MODEL.zip`` (an SB3 model alone, optionally with a ``vecnormalize.pkl``; both
+pickles, read only with ``trust_pickle``) or ``GAIT@HZ`` into a policy of
+:func:`waterrunner.baselines.evaluate` (:class:`waterrunner.learned.MlpPolicy`: the observation
+normalised with the saved statistics, then the network's deterministic action, in float64 by
+the core: the same actions on every machine).
 
 :func:`compare` evaluates it with :func:`~waterrunner.baselines.evaluate` on the episodes
 ``seed`` … ``seed + episodes − 1`` (default :data:`~waterrunner.runs.EVAL_SEED`, never used for
@@ -50,6 +52,7 @@ from waterrunner.baselines import (
 from waterrunner.envs import MAX_EPISODE_STEPS
 from waterrunner.envs.vector import WaterRunnerVectorEnv
 from waterrunner.errors import InvalidParameterError
+from waterrunner.stats import rate_cell, value_cell
 from waterrunner.viz.policies import GAITS, FixedGait
 
 __all__ = [
@@ -166,6 +169,27 @@ def check_spaces(model: Any, env_kwargs: Mapping[str, Any] | None = None, what: 
         )
 
 
+def check_policy_spaces(policy: Any, env_kwargs: Mapping[str, Any], what: str = "") -> None:
+    """:func:`check_spaces` for a :class:`waterrunner.learned.MlpPolicy`: its observation size
+    and action bounds must be the env's (with ``env_kwargs``)."""
+    obs_space, act_space = _env_spaces(env_kwargs)
+    label = f" {what}:" if what else ""
+    if policy.obs_dim != int(np.prod(obs_space.shape)):
+        raise InvalidParameterError(
+            f"policy:{label} it takes observations of {policy.obs_dim} numbers, the env's are "
+            f"{obs_space.shape}",
+            "policy",
+        )
+    space = policy.spec["action_space"]
+    if not (
+        np.array_equal(np.asarray(space["low"], np.float32), act_space.low)
+        and np.array_equal(np.asarray(space["high"], np.float32), act_space.high)
+    ):
+        raise InvalidParameterError(
+            f"policy:{label} its action bounds {space} are not the env's {act_space}", "policy"
+        )
+
+
 def _load_model(path: Path, algo: str | None) -> Any:
     """An SB3 model from ``path`` (``algo``: its class; None: try PPO, SAC, TD3, A2C, DDPG)."""
     import stable_baselines3
@@ -258,25 +282,59 @@ def _parse_gait(spec: str) -> FixedGait:
         raise InvalidParameterError(f"policy: {err}", "policy") from None
 
 
+def _untrusted(path: Path, what: str) -> InvalidParameterError:
+    return InvalidParameterError(
+        f"policy: {str(path)!r} {what}: a pickle, which can run any code when it is loaded. "
+        "Load it only if you trust where it came from: --trust-pickle (trust_pickle=True)",
+        "policy",
+    )
+
+
+def _deterministic(
+    model: Any, normalizer: Any | None, kwargs: Mapping[str, Any], name: str
+) -> Policy:
+    """The SB3 model's deterministic evaluation (:mod:`waterrunner.learned`) where its network
+    is supported, else :class:`Sb3Policy` (torch: its actions may differ in the last bit by
+    CPU)."""
+    from waterrunner import learned
+
+    try:
+        return learned.from_sb3(model, normalizer, runs.task_kwargs(kwargs), name)
+    except InvalidParameterError:
+        return Sb3Policy(model, normalizer, name)
+
+
 def load_learned_policy(
     spec: str | Path,
     vecnormalize: str | Path | None = None,
     env_kwargs: Mapping[str, Any] | None = None,
+    trust_pickle: bool = False,
 ) -> LoadedPolicy:
     """``pretrained``, ``RUN_DIR``, ``MODEL.zip`` or ``GAIT@HZ`` as a policy.
 
+    A run folder (and ``pretrained``) is read from its ``policy.json`` and
+    ``policy.safetensors`` (:mod:`waterrunner.learned`: files that cannot run code) and evaluated
+    by the core's deterministic forward pass: the same actions on every machine. SB3's
+    ``model.zip`` and ``vecnormalize.pkl`` are pickles, which can run any code when loaded: they
+    are read only with ``trust_pickle=True`` (a model file, ``vecnormalize``, or a run folder of
+    an older waterrunner without the policy files), and then evaluated by the same deterministic
+    forward pass where the network allows it.
+
     Args:
         spec: ``"pretrained"`` (the run folder shipped in the package, :data:`PRETRAINED_DIR`),
-            a run folder (``model.zip``, ``vecnormalize.pkl`` and ``config.yml`` needed), an
-            SB3 model file, or a fixed gait (``trot@9``; :data:`~waterrunner.viz.policies.GAITS`).
+            a run folder, an SB3 model file, or a fixed gait (``trot@9``;
+            :data:`~waterrunner.viz.policies.GAITS`).
         vecnormalize: For a model file: its ``vecnormalize.pkl`` (None: raw observations).
-        env_kwargs: Env arguments over the run's (checked against the model's spaces).
+        env_kwargs: Env arguments over the run's (checked against the policy's spaces).
+        trust_pickle: Allow reading pickle-based files (see above).
 
     Raises:
         InvalidParameterError: (name ``"policy"``, or ``"vecnormalize"``) for a missing or
-            corrupt model file, a run folder without ``vecnormalize.pkl`` or ``config.yml``,
-            an unknown gait, or a model whose spaces do not match the env.
+            corrupt file, a pickle without ``trust_pickle``, an unknown gait, or a policy whose
+            spaces do not match the env.
     """
+    from waterrunner import learned
+
     text = str(spec)
     path = Path(text)
     if text == PRETRAINED:
@@ -291,12 +349,34 @@ def load_learned_policy(
     if path.is_dir():
         if vecnormalize is not None:
             raise InvalidParameterError(
-                "vecnormalize: a run folder brings its own vecnormalize.pkl", "vecnormalize"
+                "vecnormalize: a run folder brings its own normalisation statistics",
+                "vecnormalize",
+            )
+        if any((path / name).exists() for name in learned.POLICY_FILES):
+            policy = learned.load(path)
+            kwargs = {**policy.env_kwargs, **extra}
+            check_policy_spaces(policy, kwargs, f"{text!r}")
+            return LoadedPolicy(
+                spec=text,
+                kind="run",
+                policy=policy,
+                algo=policy.algo,
+                model_path=str(path / "policy.safetensors"),
+                vecnormalize_path=None,
+                env_kwargs=kwargs,
             )
         missing = runs.missing_files(path, ("model.zip", "vecnormalize.pkl", "config.yml"))
         if missing:
             raise InvalidParameterError(
-                f"policy: the run folder {text!r} has no {' or '.join(missing)}", "policy"
+                f"policy: the run folder {text!r} has no {' or '.join(missing)} (nor "
+                f"{' and '.join(learned.POLICY_FILES)})",
+                "policy",
+            )
+        if not trust_pickle:
+            raise _untrusted(
+                path / "model.zip",
+                f"(a run folder without {' and '.join(learned.POLICY_FILES)}) is, with "
+                "vecnormalize.pkl,",
             )
         config = runs.read_config(path / "config.yml")
         algo = config.get("algo")
@@ -318,13 +398,15 @@ def load_learned_policy(
         return LoadedPolicy(
             spec=text,
             kind="run",
-            policy=Sb3Policy(model, normalizer, name),
+            policy=_deterministic(model, normalizer, kwargs, name),
             algo=algo,
             model_path=str(path / "model.zip"),
             vecnormalize_path=str(path / "vecnormalize.pkl"),
             env_kwargs=kwargs,
         )
     if path.is_file():
+        if not trust_pickle:
+            raise _untrusted(path, "is an SB3 model file")
         model = _load_model(path, None)
         check_spaces(model, extra, f"{text!r}")
         normalizer = None
@@ -334,7 +416,7 @@ def load_learned_policy(
         return LoadedPolicy(
             spec=text,
             kind="model",
-            policy=Sb3Policy(model, normalizer, f"{algo}:{path.name}"),
+            policy=_deterministic(model, normalizer, extra, f"{algo}:{path.name}"),
             algo=algo,
             model_path=text,
             vecnormalize_path=None if vecnormalize is None else str(vecnormalize),
@@ -577,17 +659,16 @@ class Comparison:
         lines = [
             f"{self.policy.label} on {_terrain_name(self.terrain)}, {self.episodes} "
             f"{self.seed_kind} episodes (seeds {self.seed}…{self.seed + self.episodes - 1})",
-            f"{'':44} {'success':>8} {'COT':>6} {'speed':>10}",
+            f"{'':44} {'success (95 % CI)':>18} {'COT (95 % CI)':>19} {'speed':>10}",
         ]
         for key, r in self.results.items():
             name = {"policy": self.policy.label, "best_gait": f"best fixed gait {r.policy}"}.get(
                 key, r.policy
             )
             numbers = r.summary()
-            lines.append(
-                f"{name[:44]:44} {100 * r.success_rate:7.0f}% {numbers['cot']:6.2f} "
-                f"{numbers['speed_mean']:6.2f} m/s"
-            )
+            success = rate_cell(numbers["success_rate"], numbers["success_ci"], "%")
+            cot = value_cell(numbers["cot"], numbers["cot_ci"], ".2f")
+            lines.append(f"{name[:44]:44} {success:>18} {cot:>19} {numbers['speed_mean']:6.2f} m/s")
         for name in SURFACES:
             c = self.commands.get(name, {})
             if c.get("steps"):
@@ -703,8 +784,10 @@ class Comparison:
             "passed the end of the track; ground, water: no failure within the time limit), "
             "progress (mixed: mean fraction of the track; else mean distance, m), speed (mean "
             "distance / duration), COT (electrical cost of transport, pooled over the "
-            "episodes), failures per segment and their median distance to the nearest change "
-            "of surface.",
+            "episodes, failed ones included), failures per segment and their median distance "
+            "to the nearest change of surface. 95 % CI: success, the Wilson score interval; "
+            "COT, the percentile bootstrap interval over the episodes (a fixed seed: the same "
+            "episodes give the same interval).",
         ]
         return "\n".join(lines) + "\n"
 
@@ -910,9 +993,16 @@ def plot_comparison(c: Comparison, path: str | Path) -> Path:
         (fig.add_subplot(grid_spec[rows, 1]), "electrical COT", "cot", 1.0, ".1f"),
     ]
     for ax, ylabel, key, scale, spec in panels:
-        values = [scale * c.results[k].summary()[key] for k in keys]
+        summaries = [c.results[k].summary() for k in keys]
+        values = [scale * s[key] for s in summaries]
         heights = [v if math.isfinite(v) else 0.0 for v in values]
         ax.bar(range(3), heights, color=colours)
+        # The 95 % intervals (Wilson; the COT's bootstrap), where both ends are finite.
+        ci = "success_ci" if key == "success_rate" else "cot_ci"
+        for i, (v, s) in enumerate(zip(values, summaries, strict=True)):
+            lo, hi = (scale * e for e in s[ci])
+            if math.isfinite(v) and math.isfinite(lo) and math.isfinite(hi):
+                ax.errorbar(i, v, yerr=[[v - lo], [hi - v]], color="0.1", capsize=3, lw=0.8)
         for i, v in enumerate(values):
             text = f"{v:{spec}}" if math.isfinite(v) else "–"
             ax.text(i, heights[i], text, ha="center", va="bottom", fontsize=8)

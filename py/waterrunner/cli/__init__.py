@@ -27,6 +27,8 @@ Subcommands::
     waterrunner evaluate --policy SPEC [--episodes 100] [--terrain KIND] [--stability]
                          [--summary] [--seed S] [--json] [--out DIR] ...
                          (see waterrunner.cli.evaluate)
+    waterrunner readme-tables [--compute [SOURCE ...]] [--write FILE | --check FILE] ...
+                              (the README's result tables; see waterrunner.cli.readme)
 
 A policy SPEC is ``pretrained`` (the policy shipped in the package), a run folder of ``waterrunner
 train``, an SB3 model ``.zip`` or a fixed gait ``GAIT@HZ`` (e.g. ``trot@9``).
@@ -35,14 +37,17 @@ One module per group of commands (:mod:`~waterrunner.cli.params`,
 :mod:`~waterrunner.cli.simulate`, :mod:`~waterrunner.cli.stability`,
 :mod:`~waterrunner.cli.paper`, :mod:`~waterrunner.cli.record`,
 :mod:`~waterrunner.cli.baselines`, :mod:`~waterrunner.cli.train`,
-:mod:`~waterrunner.cli.tune`, :mod:`~waterrunner.cli.evaluate`), each adding its parsers with a
+:mod:`~waterrunner.cli.tune`, :mod:`~waterrunner.cli.evaluate`,
+:mod:`~waterrunner.cli.readme`), each adding its parsers with a
 ``handler``; what they share is :mod:`waterrunner.cli._args`. This package imports the command
 modules, never the reverse.
 
 ``paper`` is a group: each paper reproduction (``ground``, ``water``, ``stability``) is one
 subcommand registered in :data:`~waterrunner.cli.paper.PAPER_COMMANDS`. Every subcommand that
 prints results takes ``--json`` (machine-readable output on stdout; progress and errors go to
-stderr); ``--json`` and ``--quiet`` may come before the command word too (``waterrunner --json
+stderr, and so does anything else written to stdout while the command runs, by Ray or native
+code too: :func:`~waterrunner.cli._args.json_output`, so that stdout is one JSON document);
+``--json`` and ``--quiet`` may come before the command word too (``waterrunner --json
 params``), and ``paper``'s ``--out`` before the part (``waterrunner paper --out DIR ground``).
 Every option's help ends with its default (:class:`~waterrunner.cli._args.HelpFormatter`).
 
@@ -69,6 +74,7 @@ from waterrunner.cli import (
     evaluate,
     paper,
     params,
+    readme,
     record,
     simulate,
     stability,
@@ -81,6 +87,7 @@ from waterrunner.cli._args import (
     UsageError,
     add_group_options,
     check_shared_options,
+    json_output,
 )
 from waterrunner.cli.paper import PAPER_COMMANDS
 from waterrunner.errors import InvalidParameterError, WaterrunnerError
@@ -102,6 +109,7 @@ COMMANDS: tuple[Callable[[Any], None], ...] = (
     simulate.add_water,
     simulate.add_min_freq,
     paper.add_paper,
+    readme.add_readme_tables,
 )
 
 
@@ -138,6 +146,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     args.prog = _prog_of(args)
     try:
         check_shared_options(args)
+        if getattr(args, "json", False):
+            with json_output():
+                return int(args.handler(args))
         return int(args.handler(args))
     except UsageError as err:
         print(f"{err.prog}: error: {err}", file=sys.stderr)
