@@ -6,8 +6,8 @@ its gait is Floquet-stable on ground and on water over several held-out seeds; i
 its control step.
 
 Every expectation is a statistic over many seeds with a margin (success over 100 episodes, COT
-10 % below the baseline where the README's result is 17 %, stability on most of several seeds),
-never one episode's outcome of a chaotic closed loop.
+10 % below the baseline, well inside the README's generated result, stability on most of several
+seeds), never one episode's outcome of a chaotic closed loop.
 """
 
 from __future__ import annotations
