@@ -999,13 +999,18 @@ def plot_comparison(c: Comparison, path: str | Path) -> Path:
         ax.bar(range(3), heights, color=colours)
         # The 95 % intervals (Wilson; the COT's bootstrap), where both ends are finite.
         ci = "success_ci" if key == "success_rate" else "cot_ci"
+        tops = list(heights)  # each value is written above its bar and its interval
         for i, (v, s) in enumerate(zip(values, summaries, strict=True)):
             lo, hi = (scale * e for e in s[ci])
             if math.isfinite(v) and math.isfinite(lo) and math.isfinite(hi):
                 ax.errorbar(i, v, yerr=[[v - lo], [hi - v]], color="0.1", capsize=3, lw=0.8)
+                tops[i] = max(tops[i], hi)
         for i, v in enumerate(values):
             text = f"{v:{spec}}" if math.isfinite(v) else "–"
-            ax.text(i, heights[i], text, ha="center", va="bottom", fontsize=8)
+            ax.annotate(
+                text, (i, tops[i]), xytext=(0, 2), textcoords="offset points",
+                ha="center", va="bottom", fontsize=8,
+            )  # fmt: skip
         ax.set_xticks(range(3), names, fontsize=8)
         ax.set_ylabel(ylabel)
         ax.margins(y=0.15)
